@@ -1,0 +1,45 @@
+"""The ``auvkit`` command line. Each sub-command group lives in its own module."""
+
+from __future__ import annotations
+
+import typer
+
+from auvkit import __version__
+from auvkit.cli import vehicle
+
+app = typer.Typer(
+    name="auvkit",
+    help="Model, identify, control and simulate autonomous underwater vehicles.",
+    no_args_is_help=True,
+    pretty_exceptions_enable=False,
+    add_completion=False,
+)
+app.add_typer(vehicle.app, name="vehicle")
+
+
+def _version(value: bool) -> None:
+    if value:
+        typer.echo(f"auvkit {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(
+    version: bool = typer.Option(False, "--version", callback=_version, is_eager=True, help="print the version"),
+) -> None:
+    """Model, identify, control and simulate autonomous underwater vehicles."""
+
+
+def _register() -> None:
+    """Attach the command groups of the other packages (each module owns its commands)."""
+    from auvkit.cli import bench
+
+    app.command("bench")(bench.bench_cmd)
+
+
+_register()
+
+
+def main() -> None:
+    """Console-script entry point."""
+    app()

@@ -1,0 +1,29 @@
+"""Layout of the flat plant-parameter vector and the plant state used by the kernels.
+
+The compiled core sees a vehicle as one float64 vector ``p`` (so that a batch of
+vehicles is a 2-D array) and its state as ``x = [p_n (3), q (4), nu (6)]``:
+NED position (m), unit quaternion body->NED, scalar first ``[eta, eps1, eps2, eps3]``
+(Fossen 2021 eq. 2.67), and body velocity ``nu = [u, v, w, p, q, r]`` (m/s, rad/s).
+"""
+
+# plant state
+N_STATE = 13
+POS = 0
+QUAT = 3
+NU = 7
+
+# plant parameter vector
+MINV = 0  # (M_RB + M_A)^-1, 6x6 row-major
+MRB = 36  # M_RB, 6x6
+MA = 72  # M_A, 6x6
+DL = 108  # D_l, 6x6
+DQ = 144  # D_q, 6x6 (row i: sum_j D_q[i, j] |nu_j| nu_j)
+RG = 180  # r_G (m)
+RB = 183  # r_B (m)
+W = 186  # weight (N)
+B = 187  # buoyancy (N)
+F_CRB = 188  # 1.0: include C_RB(nu)
+F_CA = 189  # 1.0: include C_A(nu_r)
+F_G = 190  # 1.0: include g(eta)
+VC = 191  # constant ocean current, NED (m/s)
+N_PARAMS = 194

@@ -1,0 +1,267 @@
+"""Validated vehicle description (the TOML vehicle file), SI units throughout.
+
+Every field documents its unit. Validation happens on load: a bad file raises
+:class:`VehicleFileError` whose message is one line naming the field and the problem.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Annotated, Any
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+
+from auvkit.errors import VehicleFileError
+
+__all__ = [
+    "AddedMassConfig",
+    "DampingConfig",
+    "EnvironmentConfig",
+    "OperatingConfig",
+    "RigidBodyConfig",
+    "ThrusterConfig",
+    "VehicleConfig",
+    "VehicleFileError",
+]
+
+Vec3 = Annotated[list[float], Field(min_length=3, max_length=3)]
+
+
+def _finite(values: Any, what: str) -> np.ndarray:
+    arr = np.asarray(values, dtype=float)
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{what} contains NaN or infinity")
+    return arr
+
+
+def _matrix(values: Any, n: int, what: str) -> np.ndarray:
+    """A length-n diagonal or an n x n matrix, as an n x n array."""
+    arr = _finite(values, what)
+    if arr.shape == (n,):
+        return np.diag(arr)
+    if arr.shape == (n, n):
+        return arr
+    raise ValueError(f"{what} must be a list of {n} numbers (diagonal) or {n}x{n} rows, got shape {arr.shape}")
+
+
+def check_spd(mat: np.ndarray, what: str, *, semi: bool = False, tol: float = 1e-12) -> None:
+    """Raise ``ValueError`` unless ``mat`` is symmetric positive (semi-)definite."""
+    scale = max(1.0, float(np.max(np.abs(mat))))
+    asym = float(np.max(np.abs(mat - mat.T)))
+    if asym > 1e-9 * scale:
+        raise ValueError(f"{what} is not symmetric (largest |A - A^T| = {asym:.3g})")
+    eig = float(np.min(np.linalg.eigvalsh(0.5 * (mat + mat.T))))
+    if semi and eig < -tol * scale:
+        raise ValueError(f"{what} is not positive semi-definite (smallest eigenvalue {eig:.6g})")
+    if not semi and eig <= tol * scale:
+        raise ValueError(f"{what} is not positive definite (smallest eigenvalue {eig:.6g})")
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+
+class EnvironmentConfig(_Strict):
+    """Fluid and gravity."""
+
+    water_density: float = Field(1025.0, gt=0, description="rho (kg/m^3)")
+    gravity: float = Field(9.81, gt=0, description="g (m/s^2)")
+
+
+class RigidBodyConfig(_Strict):
+    """Rigid-body properties about the body origin CO (paper eq. 5)."""
+
+    mass: float = Field(gt=0, description="m (kg)")
+    buoyancy: float | None = Field(None, ge=0, description="B (N); default: rho g V or m g")
+    displaced_volume: float | None = Field(None, gt=0, description="V (m^3)")
+    center_of_gravity: Vec3 = Field(default_factory=lambda: [0.0, 0.0, 0.0], description="r_G (m)")
+    center_of_buoyancy: Vec3 = Field(default_factory=lambda: [0.0, 0.0, 0.0], description="r_B (m)")
+    inertia: list[Any] = Field(description="I_g about the CG (kg m^2): 3 diagonal values or 3x3 rows")
+
+    @field_validator("center_of_gravity", "center_of_buoyancy")
+    @classmethod
+    def _vec_finite(cls, v: list[float]) -> list[float]:
+        _finite(v, "vector")
+        return v
+
+    @field_validator("inertia")
+    @classmethod
+    def _inertia_ok(cls, v: list[Any]) -> list[Any]:
+        mat = _matrix(v, 3, "inertia")
+        check_spd(mat, "inertia")
+        # A physical inertia tensor obeys the triangle inequalities on its principal moments.
+        p = np.sort(np.linalg.eigvalsh(mat))
+        if p[0] + p[1] < p[2] * (1 - 1e-9):
+            raise ValueError(
+                f"inertia violates the triangle inequality of principal moments "
+                f"({p[0]:.4g} + {p[1]:.4g} < {p[2]:.4g}): no rigid body has it"
+            )
+        return v
+
+    @model_validator(mode="after")
+    def _one_buoyancy(self) -> RigidBodyConfig:
+        if self.buoyancy is not None and self.displaced_volume is not None:
+            raise ValueError("give either buoyancy or displaced_volume, not both")
+        return self
+
+    def inertia_matrix(self) -> np.ndarray:
+        """The 3x3 inertia tensor about the CG (kg m^2)."""
+        return _matrix(self.inertia, 3, "inertia")
+
+
+class AddedMassConfig(_Strict):
+    """Hydrodynamic added mass M_A (paper eq. 6/18), kg, kg m and kg m^2 blocks."""
+
+    matrix: list[Any] = Field(description="6 diagonal values or 6x6 rows")
+    symmetrize: bool = Field(True, description="use (M_A + M_A^T)/2 (potential flow gives a symmetric M_A)")
+    diagonal_only: bool = Field(False, description="keep only the diagonal (as the paper's simulations do)")
+
+    @field_validator("matrix")
+    @classmethod
+    def _shape(cls, v: list[Any]) -> list[Any]:
+        _matrix(v, 6, "matrix")
+        return v
+
+    def as_array(self) -> np.ndarray:
+        """M_A as used by the model: symmetric part and/or diagonal as configured."""
+        ma = _matrix(self.matrix, 6, "added_mass.matrix")
+        if self.diagonal_only:
+            ma = np.diag(np.diag(ma))
+        elif self.symmetrize:
+            ma = 0.5 * (ma + ma.T)
+        return ma
+
+    def asymmetry(self) -> float:
+        """Largest |M_A - M_A^T| of the raw matrix (kg, kg m, kg m^2 mixed)."""
+        ma = _matrix(self.matrix, 6, "added_mass.matrix")
+        return float(np.max(np.abs(ma - ma.T)))
+
+
+class DampingConfig(_Strict):
+    """Hydrodynamic damping D(nu) = D_l + D_q(nu) (paper eqs. 9-12), positive = dissipative.
+
+    The damping force on the vehicle is ``-(D_l nu + D_q |nu| * nu)``, i.e. row i of the
+    quadratic part is ``sum_j D_q[i, j] |nu_j| nu_j``.
+    """
+
+    linear: list[Any] = Field(description="D_l: 6 values or 6x6 (N s/m, N m s/rad)")
+    quadratic: list[Any] = Field(description="D_q: 6 values or 6x6 (N s^2/m^2, N m s^2/rad^2)")
+
+    @field_validator("linear")
+    @classmethod
+    def _lin(cls, v: list[Any]) -> list[Any]:
+        mat = _matrix(v, 6, "linear")
+        check_spd(0.5 * (mat + mat.T), "linear damping (symmetric part)", semi=True)
+        return v
+
+    @field_validator("quadratic")
+    @classmethod
+    def _quad(cls, v: list[Any]) -> list[Any]:
+        mat = _matrix(v, 6, "quadratic")
+        if np.any(np.diag(mat) < 0):
+            i = int(np.argmin(np.diag(mat)))
+            raise ValueError(f"diagonal entry {i} is negative ({mat[i, i]:.4g}): quadratic damping must dissipate")
+        return v
+
+    def linear_array(self) -> np.ndarray:
+        """D_l as a 6x6 array."""
+        return _matrix(self.linear, 6, "damping.linear")
+
+    def quadratic_array(self) -> np.ndarray:
+        """D_q as a 6x6 array."""
+        return _matrix(self.quadratic, 6, "damping.quadratic")
+
+
+class ThrusterConfig(_Strict):
+    """One thruster: a force along a unit direction applied at a point (body frame)."""
+
+    name: str = Field(min_length=1)
+    position: Vec3 = Field(description="r_i (m), body frame")
+    direction: Vec3 = Field(description="d_i, body frame; normalised on load")
+    max_forward: float = Field(gt=0, description="largest force along +direction (N)")
+    max_reverse: float = Field(gt=0, description="largest force along -direction, as a magnitude (N)")
+    time_constant: float = Field(0.0, ge=0, description="first-order thrust lag (s); 0 = instant")
+
+    @field_validator("position")
+    @classmethod
+    def _pos(cls, v: list[float]) -> list[float]:
+        _finite(v, "position")
+        return v
+
+    @field_validator("direction")
+    @classmethod
+    def _dir(cls, v: list[float]) -> list[float]:
+        d = _finite(v, "direction")
+        n = float(np.linalg.norm(d))
+        if n < 1e-9:
+            raise ValueError("direction is the zero vector")
+        return [float(x) for x in d / n]
+
+
+class OperatingConfig(_Strict):
+    """Operating envelope."""
+
+    max_speed: float = Field(gt=0, description="top speed through the water (m/s)")
+    min_speed: float = Field(0.0, ge=0, description="lowest speed of the envelope (m/s)")
+
+
+class VehicleConfig(_Strict):
+    """A whole vehicle file."""
+
+    name: str = Field(min_length=1)
+    description: str = ""
+    environment: EnvironmentConfig = Field(default_factory=EnvironmentConfig)
+    rigid_body: RigidBodyConfig
+    added_mass: AddedMassConfig
+    damping: DampingConfig
+    thrusters: list[ThrusterConfig] = Field(default_factory=list)
+    operating: OperatingConfig = Field(default_factory=lambda: OperatingConfig(max_speed=1.0))
+
+    @model_validator(mode="after")
+    def _total_mass_spd(self) -> VehicleConfig:
+        from auvkit.model.vehicle import rigid_body_mass_matrix
+
+        rb = self.rigid_body
+        mrb = rigid_body_mass_matrix(rb.mass, np.array(rb.center_of_gravity), rb.inertia_matrix())
+        m = mrb + self.added_mass.as_array()
+        try:
+            check_spd(m, "M = M_RB + M_A")
+        except ValueError as exc:
+            raise ValueError(f"added_mass: {exc}") from None
+        names = [t.name for t in self.thrusters]
+        if len(set(names)) != len(names):
+            raise ValueError("thrusters: thruster names are not unique")
+        if self.operating.min_speed > self.operating.max_speed:
+            raise ValueError("operating: min_speed exceeds max_speed")
+        return self
+
+    def buoyancy_force(self) -> float:
+        """B (N): given, or rho g V, or equal to the weight (neutral)."""
+        rb = self.rigid_body
+        if rb.buoyancy is not None:
+            return rb.buoyancy
+        if rb.displaced_volume is not None:
+            return self.environment.water_density * self.environment.gravity * rb.displaced_volume
+        return rb.mass * self.environment.gravity
+
+
+def format_validation_error(exc: Exception, source: str) -> str:
+    """One line: ``source: field.path: problem``."""
+    from pydantic import ValidationError
+
+    if isinstance(exc, ValidationError):
+        err = exc.errors()[0]
+        loc = ".".join(str(p) for p in err["loc"]) or "(file)"
+        msg = err["msg"]
+        msg = msg.removeprefix("Value error, ")
+        if err["type"] == "extra_forbidden":
+            msg = "unknown key"
+        extra = f" (and {exc.error_count() - 1} more)" if exc.error_count() > 1 else ""
+        return f"{source}: {loc}: {msg}{extra}"
+    return f"{source}: {exc}"
+
+
+def nan_free(x: float) -> bool:
+    """True when x is a finite float."""
+    return math.isfinite(x)
