@@ -59,7 +59,7 @@ def _coriolis_times(mflat, off, v, out, sign):  # pragma: no cover - compiled
 
 @njit(cache=True)
 def generalized_forces(x, tau, p, R, nur, f):  # pragma: no cover - compiled
-    """f = tau - C nu - D nu_r - g + M_A nu_c' (everything except M nu'), N and N m.
+    """f = tau + tau_e - C nu - D nu_r - g + M_A nu_c' (all but M nu'), N and N m.
 
     ``R`` (3x3) receives R_b^n(q), ``nur`` (6) the relative velocity; writes ``f`` (6).
     """
@@ -79,7 +79,7 @@ def generalized_forces(x, tau, p, R, nur, f):  # pragma: no cover - compiled
     nur[4] = nu[4]
     nur[5] = nu[5]
     for i in range(6):
-        f[i] = tau[i]
+        f[i] = tau[i] + p[L.TAUE + i]
     if p[L.F_CRB] != 0.0:
         _coriolis_times(p, L.MRB, nu, f, -1.0)
     if p[L.F_CA] != 0.0:

@@ -26,4 +26,5 @@ F_CRB = 188  # 1.0: include C_RB(nu)
 F_CA = 189  # 1.0: include C_A(nu_r)
 F_G = 190  # 1.0: include g(eta)
 VC = 191  # constant ocean current, NED (m/s)
-N_PARAMS = 194
+TAUE = 194  # constant external disturbance wrench tau_e, body frame (N, N m)
+N_PARAMS = 200

@@ -239,8 +239,11 @@ class Vehicle:
             quadratic_damping=_scale(self.quadratic_damping, quadratic_damping),
         )
 
-    def params(self, current: np.ndarray | None = None) -> np.ndarray:
-        """The flat parameter vector of the compiled core (layout in :mod:`auvkit.core.layout`)."""
+    def params(self, current: np.ndarray | None = None, tau_e: np.ndarray | None = None) -> np.ndarray:
+        """The flat parameter vector of the compiled core (layout in :mod:`auvkit.core.layout`).
+
+        ``current`` is a constant NED current (m/s), ``tau_e`` a constant disturbance wrench.
+        """
         p = np.zeros(L.N_PARAMS)
         p[L.MINV : L.MINV + 36] = self._mass_inverse.ravel()
         p[L.MRB : L.MRB + 36] = self.rigid_body_mass.ravel()
@@ -256,6 +259,8 @@ class Vehicle:
         p[L.F_G] = float(self.options.restoring)
         if current is not None:
             p[L.VC : L.VC + 3] = np.asarray(current, dtype=float)
+        if tau_e is not None:
+            p[L.TAUE : L.TAUE + 6] = np.asarray(tau_e, dtype=float)
         return p
 
     def kinetic_energy(self, nu: np.ndarray) -> float:

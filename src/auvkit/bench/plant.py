@@ -1,0 +1,75 @@
+"""Plant benchmarks: one RK4 step compiled vs numpy, and the cold start."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+from auvkit.bench import Figure, benchmark, time_per_call
+
+_COLD = """
+import time, numpy as np
+t0 = time.perf_counter()
+from auvkit.core.dynamics import rk4_step, N_SCRATCH
+from auvkit.model.loader import load_vehicle
+p = load_vehicle("bandara").params()
+x = np.zeros(13); x[3] = 1.0; out = np.empty(13); k = np.empty((5, 13)); s = np.empty(N_SCRATCH)
+rk4_step(x, np.zeros(6), p, 0.01, out, k, s)
+print(time.perf_counter() - t0)
+"""
+
+
+@benchmark("plant")
+def plant_step() -> list[Figure]:
+    """RK4 step of the bandara plant: compiled, numpy, ratio, cold start."""
+    from auvkit.core.dynamics import N_SCRATCH, rk4_step, rk4_open_loop
+    from auvkit.model.kinematics import quat_T, quat_to_rot
+    from auvkit.model.loader import load_vehicle
+    from auvkit.sim.state import make_state
+
+    v = load_vehicle("bandara")
+    p = v.params(current=[0.1, 0.05, 0.0])
+    x = make_state([0, 0, 0], [0.1, 0.2, 0.3], [0.3, 0.05, -0.02, 0.1, 0.05, -0.1])
+    tau = np.array([5.0, 1.0, -2.0, 0.1, 0.2, -0.1])
+    out = np.empty(13)
+    k = np.empty((5, 13))
+    s = np.empty(N_SCRATCH)
+    rk4_step(x, tau, p, 0.01, out, k, s)
+    # per step inside a compiled loop (no Python call overhead)
+    n = 100_000
+    taus = np.tile(tau, (n, 1))
+    traj = np.empty((n + 1, 13))
+    rk4_open_loop(x, taus[:10], p, 0.01, 1e9, 1e9, traj)
+    t0 = time.perf_counter()
+    rk4_open_loop(x, taus, p, 0.01, 1e9, 1e9, traj)
+    per_loop = (time.perf_counter() - t0) / n
+    per_call = time_per_call(lambda: rk4_step(x, tau, p, 0.01, out, k, s))
+
+    def numpy_step() -> None:
+        def f(z: np.ndarray) -> np.ndarray:
+            dz = np.empty(13)
+            dz[:3] = quat_to_rot(z[3:7]) @ z[7:10]
+            dz[3:7] = quat_T(z[3:7]) @ z[10:13]
+            dz[7:] = v.acceleration(z[:7], z[7:], tau, [0.1, 0.05, 0.0])
+            return dz
+
+        dt = 0.01
+        k1 = f(x)
+        k2 = f(x + 0.5 * dt * k1)
+        k3 = f(x + 0.5 * dt * k2)
+        k4 = f(x + dt * k3)
+        z = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        z[3:7] /= np.linalg.norm(z[3:7])
+
+    per_numpy = time_per_call(numpy_step, min_time=0.3, repeat=3)
+    cold = float(subprocess.run([sys.executable, "-c", _COLD], capture_output=True, text=True, check=True).stdout)
+    return [
+        Figure("plant", "RK4 plant step, compiled loop", per_loop * 1e6, "us", "<= 1 us"),
+        Figure("plant", "RK4 plant step, one compiled call from Python", per_call * 1e6, "us"),
+        Figure("plant", "RK4 plant step, numpy", per_numpy * 1e6, "us"),
+        Figure("plant", "numpy / compiled ratio", per_numpy / per_loop, "x"),
+        Figure("plant", "cold start (import + cache load + first step)", cold * 1e3, "ms"),
+    ]

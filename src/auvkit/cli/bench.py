@@ -1,0 +1,42 @@
+"""``auvkit bench``: measure and print the performance figures the issues name."""
+
+from __future__ import annotations
+
+import typer
+from rich.table import Table
+
+from auvkit.cli.common import console, fail, print_json, user_errors
+
+
+@user_errors
+def bench_cmd(
+    only: list[str] = typer.Option(None, "--only", help="run only these groups (repeatable)"),
+    json_out: bool = typer.Option(False, "--json", help="print JSON instead of a table"),
+) -> None:
+    """Run the benchmarks and print a table (or JSON) of the measured figures."""
+    from auvkit.bench import load_all
+
+    registry = load_all()
+    groups = list(only) if only else list(registry)
+    unknown = [g for g in groups if g not in registry]
+    if unknown:
+        fail(f"unknown benchmark group(s) {', '.join(unknown)}; known: {', '.join(registry)}")
+    figures = []
+    with console.status("benchmarking", spinner="dots") if not json_out else _null():
+        for g in groups:
+            figures.extend(registry[g]())
+    if json_out:
+        print_json([f.as_dict() for f in figures])
+        return
+    table = Table("group", "figure", "value", "unit", "goal", "note", title="auvkit bench")
+    for f in figures:
+        table.add_row(f.group, f.name, f"{f.value:.4g}", f.unit, f.goal, f.note)
+    console.print(table)
+
+
+class _null:
+    def __enter__(self) -> None:
+        return None
+
+    def __exit__(self, *a: object) -> None:
+        return None

@@ -1,0 +1,79 @@
+"""A pose-holding PD controller with quaternion attitude error (a baseline block).
+
+tau = -Kp_lin R^T (p - p_d) - Kp_ang eps_e - Kd nu (+ g(q) when ``restoring_compensation``),
+with q_e = conj(q_d) * q (scalar part >= 0). With g compensated, V = 1/2 nu^T M nu
++ 1/2 e^T Kp e + 2 Kp_ang (1 - eta_e) is a Lyapunov function for gains that are equal per
+axis (Fossen 2021, sec. 12.x); it is the foundation's compiled closed-loop test block.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from auvkit.core import control_kernels as ck
+from auvkit.model.kinematics import quat_conj, quat_mul, quat_to_rot
+from auvkit.model.vehicle import Vehicle
+from auvkit.sim.blocks import CompiledSpec, Controller
+
+__all__ = ["PoseHoldPD"]
+
+
+class PoseHoldPD(Controller):
+    """PD pose hold.
+
+    Parameters
+    ----------
+    kp : (6,) array
+        Position gains (N/m) and attitude gains (N m per unit of the quaternion vector part).
+    kd : (6,) array
+        Velocity gains (N s/m, N m s/rad).
+    position : (3,) array
+        Target NED position (m).
+    quaternion : (4,) array
+        Target attitude (unit quaternion, scalar first).
+    vehicle : Vehicle, optional
+        When given, its restoring forces g(q) are compensated.
+    """
+
+    def __init__(
+        self,
+        kp: np.ndarray,
+        kd: np.ndarray,
+        position: np.ndarray = np.zeros(3),
+        quaternion: np.ndarray = np.array([1.0, 0.0, 0.0, 0.0]),
+        vehicle: Vehicle | None = None,
+    ) -> None:
+        self.kp = np.asarray(kp, dtype=float).reshape(6)
+        self.kd = np.asarray(kd, dtype=float).reshape(6)
+        self.position = np.asarray(position, dtype=float).reshape(3)
+        q = np.asarray(quaternion, dtype=float).reshape(4)
+        self.quaternion = q / np.linalg.norm(q)
+        self.vehicle = vehicle
+
+    def output(self, t: float, x: np.ndarray, xc: np.ndarray) -> np.ndarray:
+        """The PD wrench."""
+        q = x[3:7]
+        R = quat_to_rot(q)
+        e = quat_mul(quat_conj(self.quaternion), q)
+        if e[0] < 0:
+            e = -e
+        nu = x[7:13]
+        tau = np.empty(6)
+        tau[:3] = -self.kp[:3] * (R.T @ (x[:3] - self.position)) - self.kd[:3] * nu[:3]
+        tau[3:] = -self.kp[3:] * e[1:] - self.kd[3:] * nu[3:]
+        if self.vehicle is not None:
+            tau += self.vehicle.restoring(x[:7])
+        return tau
+
+    def compiled_spec(self) -> CompiledSpec:
+        """Kind PD of :mod:`auvkit.core.control_kernels`."""
+        cp = np.zeros(ck.PD_N)
+        cp[ck.PD_KP : ck.PD_KP + 6] = self.kp
+        cp[ck.PD_KD : ck.PD_KD + 6] = self.kd
+        cp[ck.PD_POS : ck.PD_POS + 3] = self.position
+        cp[ck.PD_QUAT : ck.PD_QUAT + 4] = self.quaternion
+        v = self.vehicle
+        if v is not None and v.options.restoring:
+            cp[ck.PD_GCOMP] = 1.0
+            cp[ck.PD_REST : ck.PD_REST + 8] = [v.weight, v.buoyancy, *v.r_g, *v.r_b]
+        return CompiledSpec(ck.PD, cp)

@@ -1,0 +1,329 @@
+"""The simulator: closes the loop between the plant and a controller (and an actuator).
+
+Two engines run the same closed loop:
+
+* ``"compiled"``: the whole loop in :mod:`auvkit.core.closed_loop` (numba, cached on disk),
+  used when every block has a compiled twin and the environment is constant;
+* ``"python"``: the numpy model of :class:`auvkit.model.Vehicle` and any user-written blocks.
+
+Two integrators: fixed-step RK4 (``method="rk4"``, the default for control loops) and scipy's
+adaptive ``solve_ivp`` (``method="RK45"``, ``"DOP853"``, ...) as the accuracy reference.
+Storage is preallocated for the whole run; a diverging run stops with a
+:class:`~auvkit.errors.DivergenceError` that names the time and the state and carries the
+results computed up to then.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from auvkit.core import layout as L
+from auvkit.errors import ConfigError, DivergenceError
+from auvkit.model.kinematics import quat_T, quat_to_rot
+from auvkit.model.vehicle import Vehicle
+from auvkit.sim.blocks import Actuator, ConstantWrench, Controller, IdealActuator
+from auvkit.sim.results import SimulationResult
+
+__all__ = ["Bounds", "simulate"]
+
+VecFunc = Callable[[float], np.ndarray]
+_STATE_NAMES = ("x", "y", "z", "q0", "q1", "q2", "q3", "u", "v", "w", "p", "q", "r")
+
+
+@dataclass(frozen=True)
+class Bounds:
+    """Physical bounds of the state beyond which a run counts as diverged."""
+
+    max_speed: float = 12.0  # m/s, each linear body velocity component
+    max_rate: float = 50.0  # rad/s, each angular rate component
+
+    @classmethod
+    def for_vehicle(cls, vehicle: Vehicle) -> Bounds:
+        """Twenty times the vehicle's top speed (at least 10 m/s), 50 rad/s."""
+        return cls(max_speed=max(10.0, 20.0 * vehicle.max_speed), max_rate=50.0)
+
+
+def _as_func(value: np.ndarray | VecFunc | None, n: int, what: str) -> tuple[VecFunc | None, np.ndarray | None]:
+    """(function of time, constant value) of an environment input."""
+    if value is None:
+        return None, None
+    if callable(value):
+        return value, None
+    arr = np.asarray(value, dtype=float)
+    if arr.shape != (n,) or not np.all(np.isfinite(arr)):
+        raise ConfigError(f"{what} must be {n} finite numbers, got {value!r}")
+    return None, arr
+
+
+def _describe(z: np.ndarray, t: float, bounds: Bounds) -> str:
+    x = z[: L.N_STATE]
+    bad = [i for i in range(L.N_STATE) if not np.isfinite(x[i])]
+    if bad:
+        what = ", ".join(f"{_STATE_NAMES[i]} = {x[i]}" for i in bad[:4])
+        reason = f"the state became non-finite ({what})"
+    else:
+        nu = x[L.NU :]
+        i = int(np.argmax(np.abs(nu[:3]) / bounds.max_speed))
+        j = int(np.argmax(np.abs(nu[3:]) / bounds.max_rate))
+        if abs(nu[i]) > bounds.max_speed:
+            reason = f"{_STATE_NAMES[7 + i]} = {nu[i]:.4g} m/s exceeds the bound {bounds.max_speed:g} m/s"
+        elif abs(nu[3 + j]) > bounds.max_rate:
+            reason = f"{_STATE_NAMES[10 + j]} = {nu[3 + j]:.4g} rad/s exceeds the bound {bounds.max_rate:g} rad/s"
+        else:
+            reason = "the commanded wrench became non-finite"
+    return f"simulation diverged at t = {t:.6g} s: {reason}"
+
+
+class _Loop:
+    """The closed loop in Python: plant (numpy model) + blocks, as z' = f(t, z)."""
+
+    def __init__(
+        self,
+        vehicle: Vehicle,
+        controller: Controller,
+        actuator: Actuator,
+        current: tuple[VecFunc | None, np.ndarray | None],
+        tau_e: tuple[VecFunc | None, np.ndarray | None],
+    ) -> None:
+        self.vehicle = vehicle
+        self.controller = controller
+        self.actuator = actuator
+        self.current_f, self.current_c = current
+        self.tau_e_f, self.tau_e_c = tau_e
+
+    def _current(self, t: float) -> tuple[np.ndarray | None, np.ndarray | None]:
+        if self.current_f is not None:
+            h = 1e-6
+            vc = np.asarray(self.current_f(t), dtype=float)
+            rate = (np.asarray(self.current_f(t + h)) - np.asarray(self.current_f(t - h))) / (2 * h)
+            return vc, rate
+        return self.current_c, None
+
+    def _tau_e(self, t: float) -> np.ndarray | None:
+        if self.tau_e_f is not None:
+            return np.asarray(self.tau_e_f(t), dtype=float)
+        return self.tau_e_c
+
+    def rhs(self, t: float, z: np.ndarray, tau_hold: np.ndarray | None = None) -> tuple[np.ndarray, ...]:
+        """(z', tau_cmd, tau, forces) at (t, z); ``tau_hold`` fixes the command (sampled control)."""
+        x = z[: L.N_STATE]
+        xc = z[L.N_STATE :]
+        tau_cmd = self.controller.output(t, x, xc) if tau_hold is None else tau_hold
+        tau, forces = self.actuator.apply(t, tau_cmd)
+        q = x[L.QUAT : L.QUAT + 4]
+        nu = x[L.NU :]
+        vc, rate = self._current(t)
+        zdot = np.empty_like(z)
+        zdot[:3] = quat_to_rot(q) @ nu[:3]
+        zdot[3:7] = quat_T(q) @ nu[3:]
+        zdot[7:13] = self.vehicle.acceleration(x[:7], nu, tau, vc, current_rate=rate, tau_e=self._tau_e(t))
+        zdot[L.N_STATE :] = self.controller.derivative(t, x, xc)
+        return zdot, tau_cmd, tau, forces
+
+
+def simulate(
+    vehicle: Vehicle,
+    controller: Controller | Callable[[float, np.ndarray], np.ndarray] | None = None,
+    *,
+    t_final: float,
+    dt: float = 0.01,
+    x0: np.ndarray | None = None,
+    t0: float = 0.0,
+    method: str = "rk4",
+    engine: str = "auto",
+    actuator: Actuator | None = None,
+    current: np.ndarray | VecFunc | None = None,
+    tau_e: np.ndarray | VecFunc | None = None,
+    sampled: bool = False,
+    bounds: Bounds | None = None,
+    rtol: float = 1e-10,
+    atol: float = 1e-12,
+    on_divergence: str = "raise",
+) -> SimulationResult:
+    """Simulate ``vehicle`` under ``controller`` from ``t0`` to ``t_final``.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The plant.
+    controller : Controller or callable ``f(t, x) -> tau``, optional
+        The control block; None applies zero wrench.
+    t_final, dt, t0 : float
+        Final time, step (also the logging interval of ``solve_ivp``) and start time (s).
+    x0 : (13,) array, optional
+        Initial plant state (see :func:`auvkit.sim.state.make_state`); at rest at the origin
+        by default.
+    method : str
+        ``"rk4"`` (fixed step) or a ``scipy.integrate.solve_ivp`` method name.
+    engine : {"auto", "compiled", "python"}
+        ``"auto"`` runs compiled when every block has a compiled twin and the environment is
+        constant, otherwise Python.
+    actuator : Actuator, optional
+        Maps commanded to applied wrench; ideal by default.
+    current : (3,) array or callable ``t -> (3,)``, optional
+        Irrotational ocean current in NED (m/s).
+    tau_e : (6,) array or callable ``t -> (6,)``, optional
+        External disturbance wrench, body frame (N, N m).
+    sampled : bool
+        Hold the controller output over each step (digital control) instead of evaluating it
+        at each RK4 stage.
+    bounds : Bounds, optional
+        Divergence bounds; :meth:`Bounds.for_vehicle` by default.
+    on_divergence : {"raise", "return"}
+        Raise :class:`DivergenceError` (with ``.result``) or return the partial result.
+    """
+    if not (np.isfinite(t_final) and np.isfinite(dt) and dt > 0 and t_final > t0):
+        raise ConfigError(f"need t_final > t0 and dt > 0, got t0 = {t0}, t_final = {t_final}, dt = {dt}")
+    if controller is None:
+        controller = ConstantWrench(np.zeros(6))
+    elif not isinstance(controller, Controller):
+        from auvkit.sim.blocks import FunctionController
+
+        controller = FunctionController(controller)
+    actuator = actuator or IdealActuator()
+    bounds = bounds or Bounds.for_vehicle(vehicle)
+    if x0 is None:
+        from auvkit.sim.state import make_state
+
+        x0 = make_state()
+    x0 = np.asarray(x0, dtype=float)
+    if x0.shape != (L.N_STATE,) or not np.all(np.isfinite(x0)):
+        raise ConfigError(f"x0 must be 13 finite numbers [p_n, q, nu], got shape {x0.shape}")
+    cur = _as_func(current, 3, "current")
+    dist = _as_func(tau_e, 6, "tau_e")
+    n_steps = int(round((t_final - t0) / dt))
+    z0 = np.concatenate([x0, controller.initial_state()])
+
+    cspec = controller.compiled_spec()
+    aspec = actuator.compiled_spec()
+    constant_env = cur[0] is None and dist[0] is None
+    can_compile = method == "rk4" and cspec is not None and aspec is not None and constant_env
+    if engine == "compiled" and not can_compile:
+        raise ConfigError(
+            "the compiled engine needs method='rk4', blocks with compiled twins and a constant environment"
+        )
+    if engine not in ("auto", "compiled", "python"):
+        raise ConfigError(f"engine must be 'auto', 'compiled' or 'python', got {engine!r}")
+    use_compiled = can_compile and engine != "python"
+
+    nz = z0.shape[0]
+    nf = len(actuator.force_names)
+    nsig = len(controller.signal_names)
+    n = n_steps + 1
+    t = t0 + dt * np.arange(n)
+    z = np.zeros((n, nz))
+    tau_cmd = np.zeros((n, 6))
+    tau = np.zeros((n, 6))
+    forces = np.zeros((n, nf))
+    sig = np.zeros((n, nsig))
+
+    if use_compiled:
+        from auvkit.core.closed_loop import run_closed_loop
+
+        assert cspec is not None and aspec is not None
+        p = vehicle.params(current=cur[1], tau_e=dist[1])
+        n_valid = run_closed_loop(
+            z0, p, cspec.kind, cspec.params, aspec.kind, aspec.params, t0, dt, n_steps, sampled,
+            bounds.max_speed, bounds.max_rate, z, tau_cmd, tau, forces, sig,
+        )
+        engine_used = "compiled"
+    else:
+        loop = _Loop(vehicle, controller, actuator, cur, dist)
+        if method == "rk4":
+            n_valid = _rk4_python(loop, z0, t, dt, sampled, bounds, z, tau_cmd, tau, forces, sig)
+        else:
+            n_valid = _solve_ivp(loop, z0, t, method, rtol, atol, bounds, z, tau_cmd, tau, forces, sig)
+        engine_used = "python"
+
+    result = SimulationResult(
+        t=t[:n_valid],
+        x=z[:n_valid, : L.N_STATE],
+        xc=z[:n_valid, L.N_STATE :],
+        tau_cmd=tau_cmd[:n_valid],
+        tau=tau[:n_valid],
+        forces=forces[:n_valid],
+        signals={name: sig[:n_valid, i] for i, name in enumerate(controller.signal_names)},
+        force_names=tuple(actuator.force_names),
+        meta={"dt": dt, "method": method, "engine": engine_used, "sampled": sampled},
+    )
+    if n_valid < n:
+        result.status = "diverged"
+        result.message = _describe(z[n_valid - 1], float(t[n_valid - 1]), bounds)
+        if method == "rk4":
+            result.message += f" (dt = {dt:g} s; a stiff start may need a smaller step or actuator limits)"
+        if on_divergence == "raise":
+            err = DivergenceError(result.message, float(t[n_valid - 1]), z[n_valid - 1])
+            err.result = result  # type: ignore[attr-defined]
+            raise err
+    return result
+
+
+def _sane(z: np.ndarray, tc: np.ndarray, bounds: Bounds) -> bool:
+    x = z[: L.N_STATE]
+    if not (np.all(np.isfinite(x)) and np.all(np.isfinite(tc))):
+        return False
+    nu = x[L.NU :]
+    return bool(np.all(np.abs(nu[:3]) <= bounds.max_speed) and np.all(np.abs(nu[3:]) <= bounds.max_rate))
+
+
+def _log(loop: _Loop, i: int, ti: float, zi: np.ndarray, tc, ta, ff, tau_cmd, tau, forces, sig) -> None:
+    tau_cmd[i] = tc
+    tau[i] = ta
+    forces[i] = ff
+    if sig.shape[1]:
+        sig[i] = loop.controller.signals(ti, zi[: L.N_STATE], zi[L.N_STATE :])
+
+
+def _rk4_python(loop: _Loop, z0, t, dt, sampled, bounds, z, tau_cmd, tau, forces, sig) -> int:
+    """Classical RK4, stage for stage the same as :func:`auvkit.core.closed_loop.run_closed_loop`."""
+    z[0] = z0
+    n = t.shape[0]
+    for i in range(n):
+        ti = float(t[i])
+        zi = z[i]
+        k1, tc, ta, ff = loop.rhs(ti, zi)
+        _log(loop, i, ti, zi, tc, ta, ff, tau_cmd, tau, forces, sig)
+        if not _sane(zi, tc, bounds):
+            return i + 1
+        if i == n - 1:
+            break
+        hold = tc if sampled else None
+        k2 = loop.rhs(ti + 0.5 * dt, zi + 0.5 * dt * k1, hold)[0]
+        k3 = loop.rhs(ti + 0.5 * dt, zi + 0.5 * dt * k2, hold)[0]
+        k4 = loop.rhs(ti + dt, zi + dt * k3, hold)[0]
+        zn = zi + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        zn[3:7] /= np.linalg.norm(zn[3:7])
+        z[i + 1] = zn
+    return n
+
+
+def _solve_ivp(loop: _Loop, z0, t, method, rtol, atol, bounds, z, tau_cmd, tau, forces, sig) -> int:
+    """scipy's adaptive integrator as the accuracy reference, sampled at the grid points."""
+    from scipy.integrate import solve_ivp
+
+    def fun(ti: float, zi: np.ndarray) -> np.ndarray:
+        return loop.rhs(ti, zi)[0]
+
+    def blowup(ti: float, zi: np.ndarray) -> float:
+        return 1.0 if _sane(zi, np.zeros(6), bounds) else -1.0
+
+    blowup.terminal = True  # type: ignore[attr-defined]
+    sol = solve_ivp(fun, (float(t[0]), float(t[-1])), z0, method=method, t_eval=t, rtol=rtol, atol=atol,
+                    events=blowup)
+    m = sol.y.shape[1]
+    z[:m] = sol.y.T
+    for i in range(m):
+        z[i, 3:7] /= np.linalg.norm(z[i, 3:7])
+        _, tc, ta, ff = loop.rhs(float(t[i]), z[i])
+        _log(loop, i, float(t[i]), z[i], tc, ta, ff, tau_cmd, tau, forces, sig)
+    if m < t.shape[0] and m < z.shape[0]:
+        # the event fired between grid points: record the bad state as the last row
+        if sol.t_events and len(sol.t_events[0]):
+            z[m] = sol.y_events[0][0]
+            return m + 1
+    if not sol.success and m == t.shape[0]:
+        raise DivergenceError(f"solve_ivp failed: {sol.message}", float(sol.t[-1]))
+    return m

@@ -1,0 +1,44 @@
+"""Building the 13-element plant state ``[p_n (3), q (4), nu (6)]`` from user terms."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from auvkit.core import layout as L
+from auvkit.errors import ConfigError
+from auvkit.model.kinematics import euler_to_quat
+
+__all__ = ["make_state"]
+
+
+def make_state(
+    position: np.ndarray | list[float] = (0.0, 0.0, 0.0),
+    attitude: np.ndarray | list[float] = (0.0, 0.0, 0.0),
+    velocity: np.ndarray | list[float] = (0.0,) * 6,
+) -> np.ndarray:
+    """Plant state from NED position (m), attitude and body velocity nu (m/s, rad/s).
+
+    ``attitude`` is ZYX Euler angles (phi, theta, psi) in rad (3 values) or a unit
+    quaternion [eta, eps1, eps2, eps3] (4 values; normalised).
+    """
+    x = np.zeros(L.N_STATE)
+    pos = np.asarray(position, dtype=float)
+    att = np.asarray(attitude, dtype=float)
+    vel = np.asarray(velocity, dtype=float)
+    if pos.shape != (3,) or vel.shape != (6,):
+        raise ConfigError(f"position needs 3 values and velocity 6, got {pos.shape} and {vel.shape}")
+    if att.shape == (3,):
+        q = euler_to_quat(*att)
+    elif att.shape == (4,):
+        n = np.linalg.norm(att)
+        if not np.isfinite(n) or n < 1e-12:
+            raise ConfigError("attitude quaternion has zero or non-finite norm")
+        q = att / n
+    else:
+        raise ConfigError(f"attitude needs 3 Euler angles or 4 quaternion values, got {att.shape}")
+    x[L.POS : L.POS + 3] = pos
+    x[L.QUAT : L.QUAT + 4] = q
+    x[L.NU : L.NU + 6] = vel
+    if not np.all(np.isfinite(x)):
+        raise ConfigError("initial state contains NaN or infinity")
+    return x
