@@ -1,0 +1,1 @@
+"""The paper's experiments as functions: each returns results, claims and figures."""
