@@ -32,9 +32,12 @@ def _root(
 
 def _register() -> None:
     """Attach the command groups of the other packages (each module owns its commands)."""
-    from auvkit.cli import bench
+    from auvkit.cli import bench, plot, reproduce
 
     app.command("bench")(bench.bench_cmd)
+    app.command("reproduce")(reproduce.reproduce_cmd)
+    app.command("report")(reproduce.report_cmd)
+    app.command("plot")(plot.plot_cmd)
 
 
 _register()
