@@ -116,5 +116,13 @@ def build_report(out_dir: str | Path) -> Path:
             deviations.extend(f"{exp['title']}: {n}" for n in exp["notes"])
     parts.append("<h2 id='deviations'>All deviations from the paper</h2><ul class='notes'>")
     parts.extend(f"<li>{html.escape(d)}</li>" for d in deviations)
-    parts.append("</ul></body></html>")
+    parts.append("</ul>")
+    # lets a headless browser (and a test) see that every figure decoded
+    parts.append(
+        "<script>window.addEventListener('load',function(){var n=0;document.querySelectorAll('img')"
+        ".forEach(function(i){if(i.complete&&i.naturalWidth>0){n++;}});"
+        "document.body.setAttribute('data-images-loaded',String(n));"
+        "document.body.setAttribute('data-tables',String(document.querySelectorAll('table').length));});"
+        "</script></body></html>"
+    )
     return write_text(out / "report.html", "\n".join(parts))
