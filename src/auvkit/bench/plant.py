@@ -25,7 +25,7 @@ print(time.perf_counter() - t0)
 @benchmark("plant")
 def plant_step() -> list[Figure]:
     """RK4 step of the bandara plant: compiled, numpy, ratio, cold start."""
-    from auvkit.core.dynamics import N_SCRATCH, rk4_step, rk4_open_loop
+    from auvkit.core.dynamics import N_SCRATCH, rk4_open_loop, rk4_step
     from auvkit.model.kinematics import quat_T, quat_to_rot
     from auvkit.model.loader import load_vehicle
     from auvkit.sim.state import make_state
@@ -65,7 +65,9 @@ def plant_step() -> list[Figure]:
         z[3:7] /= np.linalg.norm(z[3:7])
 
     per_numpy = time_per_call(numpy_step, min_time=0.3, repeat=3)
-    cold = float(subprocess.run([sys.executable, "-c", _COLD], capture_output=True, text=True, check=True).stdout)
+    cold = float(
+        subprocess.run([sys.executable, "-c", _COLD], capture_output=True, text=True, check=True).stdout
+    )
     return [
         Figure("plant", "RK4 plant step, compiled loop", per_loop * 1e6, "us", "<= 1 us"),
         Figure("plant", "RK4 plant step, one compiled call from Python", per_call * 1e6, "us"),

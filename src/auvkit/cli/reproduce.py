@@ -62,8 +62,12 @@ def run_reproduction(out: Path, names: list[str], quiet: bool) -> dict[str, Any]
         "claims": [],
         "failures": [],
     }
-    columns = (TextColumn("{task.description:<34}"), BarColumn(), TextColumn("{task.fields[status]}"),
-               TimeElapsedColumn())
+    columns = (
+        TextColumn("{task.description:<34}"),
+        BarColumn(),
+        TextColumn("{task.fields[status]}"),
+        TimeElapsedColumn(),
+    )
     with Progress(*columns, console=err_console, disable=quiet, transient=False) as bar:
         tasks = {n: bar.add_task(n, total=1.0, status="waiting") for n in names}
         for name in names:
@@ -94,7 +98,9 @@ def run_reproduction(out: Path, names: list[str], quiet: bool) -> dict[str, Any]
 
 
 def _claims_table(claims: list[dict[str, Any]]) -> Table:
-    table = Table("experiment", "claim", "paper", "auvkit", "holds", title="The paper's claims against auvkit")
+    table = Table(
+        "experiment", "claim", "paper", "auvkit", "holds", title="The paper's claims against auvkit"
+    )
     for c in claims:
         holds = {True: "[green]yes", False: "[red]no", None: "n/a"}[c["holds"]]
         table.add_row(c["experiment"], c["name"], c["paper"], c["auvkit"], holds)
@@ -125,7 +131,9 @@ def reproduce_cmd(
 
 
 @user_errors
-def report_cmd(out: Path = typer.Argument(Path("out"), help="a folder written by `auvkit reproduce`")) -> None:
+def report_cmd(
+    out: Path = typer.Argument(Path("out"), help="a folder written by `auvkit reproduce`"),
+) -> None:
     """Rebuild report.html from a reproduction folder's summary.json and figures."""
     from auvkit.report.html import build_report, load_summary
 

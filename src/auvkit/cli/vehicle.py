@@ -91,7 +91,9 @@ def show_cmd(
     console.print(m)
     asym = cfg.added_mass.asymmetry()
     if asym > 0:
-        console.print(f"raw M_A asymmetry max|M_A - M_A^T| = {asym:.4g} (symmetrize = {cfg.added_mass.symmetrize})")
+        console.print(
+            f"raw M_A asymmetry max|M_A - M_A^T| = {asym:.4g} (symmetrize = {cfg.added_mass.symmetrize})"
+        )
     if v.thrusters.count:
         th = Table("thruster", "position (m)", "direction", "max fwd (N)", "max rev (N)", title="thrusters")
         for n, p, d, f, r in zip(

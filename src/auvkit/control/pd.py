@@ -39,8 +39,8 @@ class PoseHoldPD(Controller):
         self,
         kp: np.ndarray,
         kd: np.ndarray,
-        position: np.ndarray = np.zeros(3),
-        quaternion: np.ndarray = np.array([1.0, 0.0, 0.0, 0.0]),
+        position: np.ndarray | list[float] = (0.0, 0.0, 0.0),
+        quaternion: np.ndarray | list[float] = (1.0, 0.0, 0.0, 0.0),
         vehicle: Vehicle | None = None,
     ) -> None:
         self.kp = np.asarray(kp, dtype=float).reshape(6)

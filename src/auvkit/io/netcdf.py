@@ -36,15 +36,27 @@ def result_to_dataset(result: SimulationResult, attrs: dict[str, Any] | None = N
     for i, ax in enumerate("xyz"):
         add(ax, result.position[:, i], "m", f"NED position {ax} ({'north east down'.split()[i]})")
     for i in range(4):
-        add(f"q{i}", result.quaternion[:, i], "1", f"attitude quaternion component {i} (body to NED, scalar first)")
+        add(
+            f"q{i}",
+            result.quaternion[:, i],
+            "1",
+            f"attitude quaternion component {i} (body to NED, scalar first)",
+        )
     eul = result.euler
     for i, (n, ln) in enumerate([("phi", "roll angle"), ("theta", "pitch angle"), ("psi", "yaw angle")]):
         add(n, eul[:, i], "rad", f"{ln} (ZYX Euler)")
     for i, n in enumerate(["u", "v", "w", "p", "q", "r"]):
         add(n, result.nu[:, i], _NU_UNITS[i], f"body velocity {n} ({_DOF[i]})")
     for i, n in enumerate(["X", "Y", "Z", "K", "M", "N"]):
-        add(f"tau_{n}", result.tau[:, i], _TAU_UNITS[i], f"applied {_DOF[i]} {'force' if i < 3 else 'moment'}")
-        add(f"tau_cmd_{n}", result.tau_cmd[:, i], _TAU_UNITS[i], f"commanded {_DOF[i]} {'force' if i < 3 else 'moment'}")
+        add(
+            f"tau_{n}", result.tau[:, i], _TAU_UNITS[i], f"applied {_DOF[i]} {'force' if i < 3 else 'moment'}"
+        )
+        add(
+            f"tau_cmd_{n}",
+            result.tau_cmd[:, i],
+            _TAU_UNITS[i],
+            f"commanded {_DOF[i]} {'force' if i < 3 else 'moment'}",
+        )
     for j, name in enumerate(result.force_names):
         add(f"thrust_{name}", result.forces[:, j], "N", f"force of thruster {name}")
     for j in range(result.xc.shape[1]):
@@ -61,7 +73,12 @@ def result_to_dataset(result: SimulationResult, attrs: dict[str, Any] | None = N
         "meta": json.dumps(result.meta, default=str),
         "Conventions": "CF-1.8",
     }
-    meta.update({k: (v if isinstance(v, str | int | float) else json.dumps(v, default=str)) for k, v in (attrs or {}).items()})
+    meta.update(
+        {
+            k: (v if isinstance(v, str | int | float) else json.dumps(v, default=str))
+            for k, v in (attrs or {}).items()
+        }
+    )
     ds.attrs.update(meta)
     return ds
 
@@ -99,10 +116,14 @@ def read_result(path: str | Path) -> SimulationResult:
     return SimulationResult(
         t=ds["time"].values,
         x=x,
-        xc=np.column_stack([ds[f"controller_state_{j}"].values for j in range(nc)]) if nc else np.zeros((n, 0)),
+        xc=np.column_stack([ds[f"controller_state_{j}"].values for j in range(nc)])
+        if nc
+        else np.zeros((n, 0)),
         tau_cmd=np.column_stack([ds[f"tau_cmd_{c}"].values for c in "XYZKMN"]),
         tau=np.column_stack([ds[f"tau_{c}"].values for c in "XYZKMN"]),
-        forces=np.column_stack([ds[f"thrust_{f}"].values for f in force_names]) if force_names else np.zeros((n, 0)),
+        forces=np.column_stack([ds[f"thrust_{f}"].values for f in force_names])
+        if force_names
+        else np.zeros((n, 0)),
         signals={s: ds[f"signal_{s}"].values for s in signal_names},
         force_names=force_names,
         status=str(ds.attrs.get("status", "ok")),

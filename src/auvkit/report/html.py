@@ -14,10 +14,12 @@ from auvkit.io.atomic import write_text
 __all__ = ["build_report", "load_summary"]
 
 _CSS = """
-body{font-family:system-ui,-apple-system,Segoe UI,Roboto,sans-serif;margin:2rem auto;max-width:1100px;
-color:#1b1f24;line-height:1.45;padding:0 1rem}
-h1{font-size:1.7rem;margin-bottom:.2rem}h2{border-bottom:2px solid #d0d7de;padding-bottom:.2rem;margin-top:2.2rem}
-table{border-collapse:collapse;margin:.8rem 0;font-size:.9rem}th,td{border:1px solid #d0d7de;padding:.3rem .55rem;
+body{font-family:system-ui,-apple-system,Segoe UI,Roboto,sans-serif;margin:2rem auto;
+max-width:1100px;color:#1b1f24;line-height:1.45;padding:0 1rem}
+h1{font-size:1.7rem;margin-bottom:.2rem}
+h2{border-bottom:2px solid #d0d7de;padding-bottom:.2rem;margin-top:2.2rem}
+table{border-collapse:collapse;margin:.8rem 0;font-size:.9rem}
+th,td{border:1px solid #d0d7de;padding:.3rem .55rem;
 text-align:left;vertical-align:top}th{background:#f6f8fa}td.yes{background:#dafbe1}td.no{background:#ffebe9}
 td.na{background:#f6f8fa}figure{margin:1rem 0}figure img{max-width:100%;border:1px solid #d0d7de}
 figcaption{font-size:.85rem;color:#57606a}.meta{color:#57606a;font-size:.85rem}ul.notes li{margin:.3rem 0}
@@ -91,7 +93,8 @@ def build_report(out_dir: str | Path) -> Path:
         "<!doctype html><html lang='en'><head><meta charset='utf-8'>",
         "<title>auvkit: reproduction of Bandara et al.</title>",
         f"<style>{_CSS}</style></head><body>",
-        "<h1>auvkit: reproduction of “Modeling and Control Approach for a Complex-Shaped Underwater Vehicle”</h1>",
+        "<h1>auvkit: reproduction of “Modeling and Control Approach for a Complex-Shaped "
+        "Underwater Vehicle”</h1>",
         f"<p class='meta'>auvkit {html.escape(str(s.get('auvkit_version', '')))} · "
         f"{html.escape(str(s.get('created', '')))} · wall time {s.get('wall_time_s', 0):.1f} s</p>",
         "<h2 id='claims'>The paper's claims against auvkit</h2>",

@@ -46,7 +46,9 @@ class Bounds:
         return cls(max_speed=max(10.0, 20.0 * vehicle.max_speed), max_rate=50.0)
 
 
-def _as_func(value: np.ndarray | VecFunc | None, n: int, what: str) -> tuple[VecFunc | None, np.ndarray | None]:
+def _as_func(
+    value: np.ndarray | VecFunc | None, n: int, what: str
+) -> tuple[VecFunc | None, np.ndarray | None]:
     """(function of time, constant value) of an environment input."""
     if value is None:
         return None, None
@@ -71,7 +73,9 @@ def _describe(z: np.ndarray, t: float, bounds: Bounds) -> str:
         if abs(nu[i]) > bounds.max_speed:
             reason = f"{_STATE_NAMES[7 + i]} = {nu[i]:.4g} m/s exceeds the bound {bounds.max_speed:g} m/s"
         elif abs(nu[3 + j]) > bounds.max_rate:
-            reason = f"{_STATE_NAMES[10 + j]} = {nu[3 + j]:.4g} rad/s exceeds the bound {bounds.max_rate:g} rad/s"
+            reason = (
+                f"{_STATE_NAMES[10 + j]} = {nu[3 + j]:.4g} rad/s exceeds the bound {bounds.max_rate:g} rad/s"
+            )
         else:
             reason = "the commanded wrench became non-finite"
     return f"simulation diverged at t = {t:.6g} s: {reason}"
