@@ -1,19 +1,28 @@
 """Compiled actuator kernels: the map from commanded to applied wrench, by integer kind.
 
 Kinds:
-  0  IDEAL  tau_applied = tau_cmd (no thrusters modelled)
+  0  IDEAL             tau_applied = tau_cmd (no thrusters modelled)
+  1  ALLOC_MIN_NORM    minimum-norm thrust allocation, paper eq. (59) (core/allocation_kernels.py)
+  2  ALLOC_CONSTRAINED the same with per-thruster force limits (bounded least squares)
 """
 
 from __future__ import annotations
 
 from numba import njit
 
+from auvkit.core.allocation_kernels import allocate
+
 IDEAL = 0
+ALLOC_MIN_NORM = 1
+ALLOC_CONSTRAINED = 2
 
 
 @njit(cache=True)
 def actuate(kind, t, ap, tau_cmd, tau, forces):  # pragma: no cover - compiled
     """Applied wrench ``tau`` (6) and thruster forces ``forces`` for a commanded wrench."""
+    if kind == ALLOC_MIN_NORM or kind == ALLOC_CONSTRAINED:
+        allocate(t, ap, kind == ALLOC_CONSTRAINED, tau_cmd, tau, forces)
+        return
     for i in range(6):
         tau[i] = tau_cmd[i]
     for i in range(forces.shape[0]):

@@ -1,0 +1,36 @@
+"""Thrust allocation: configuration from geometry, minimum-norm (eq. 59) and constrained allocation."""
+
+from auvkit.allocation.actuator import (
+    ThrustAllocator,
+    ThrusterFailure,
+    allocation_summary,
+    simulate_allocated,
+)
+from auvkit.allocation.configuration import (
+    DOF_NAMES,
+    PAPER_DOFS,
+    ThrustConfiguration,
+    configuration_matrix,
+    uncontrollable_dofs,
+)
+from auvkit.allocation.constrained import AllocationResult, constrained_allocation
+from auvkit.allocation.minimum_norm import SVDAllocation, minimum_norm_allocation, svd_allocation
+from auvkit.allocation.thruster import ThrusterMap
+
+__all__ = [
+    "DOF_NAMES",
+    "PAPER_DOFS",
+    "AllocationResult",
+    "SVDAllocation",
+    "ThrustAllocator",
+    "ThrustConfiguration",
+    "ThrusterFailure",
+    "ThrusterMap",
+    "allocation_summary",
+    "configuration_matrix",
+    "constrained_allocation",
+    "minimum_norm_allocation",
+    "simulate_allocated",
+    "svd_allocation",
+    "uncontrollable_dofs",
+]

@@ -1,0 +1,297 @@
+"""Thrust allocation as a simulator block: commanded wrench -> six thruster forces -> applied wrench.
+
+:class:`ThrustAllocator` is an :class:`auvkit.sim.Actuator`. It allocates the controlled DOFs of
+the commanded wrench (eq. 59, optionally within force limits), applies the *full* wrench the
+thrusters produce (``tau = T6 f``: what they push in uncontrolled DOFs reaches the plant too),
+and reports the forces. Thruster failures at given times switch to a precomputed configuration
+at once. Its compiled twin (kinds ``ALLOC_MIN_NORM`` / ``ALLOC_CONSTRAINED`` of
+:mod:`auvkit.core.actuator_kernels`) lets the whole loop run compiled.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from auvkit.allocation.configuration import PAPER_DOFS, configuration_matrix, uncontrollable_dofs
+from auvkit.allocation.constrained import constrained_allocation, priority_weights, regularisation
+from auvkit.allocation.minimum_norm import svd_allocation
+from auvkit.core import allocation_kernels as ak
+from auvkit.errors import ConfigError
+from auvkit.model.vehicle import Vehicle
+from auvkit.sim.blocks import Actuator, CompiledSpec, Controller
+
+__all__ = ["ThrustAllocator", "ThrusterFailure", "allocation_summary", "simulate_allocated"]
+
+
+@dataclass(frozen=True)
+class ThrusterFailure:
+    """Thruster ``thruster`` delivers no thrust from time ``time`` (s) on."""
+
+    thruster: str
+    time: float
+
+    def __post_init__(self) -> None:
+        if not np.isfinite(self.time):
+            raise ConfigError(f"failure time of thruster {self.thruster} must be finite, got {self.time!r}")
+
+
+@dataclass(frozen=True, eq=False)
+class _Config:
+    """One interval between failures: who works, the allocation data, whether it can control."""
+
+    start: float
+    failed: tuple[str, ...]
+    P: np.ndarray  # (n, k)
+    T: np.ndarray  # (k, n), failed columns zero
+    lower: np.ndarray
+    upper: np.ndarray
+    Q: np.ndarray  # (n, n)
+    lost: tuple[str, ...]  # DOFs it cannot produce
+
+
+class ThrustAllocator(Actuator):
+    """Allocate the commanded wrench to the vehicle's thrusters.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        Thruster geometry and limits (``max_forward``, ``max_reverse``, N).
+    dofs : sequence of str
+        Controlled DOFs (default surge, roll, pitch, yaw, paper Sec. 5.1).
+    limits : bool
+        Enforce the per-thruster force limits (bounded least squares); otherwise eq. (59).
+    H : (n, n) array, optional
+        Thrust weighting of eq. (60), identity by default.
+    priority : mapping DOF name -> weight, optional
+        Priority weights when the demand cannot be attained (default: attitude before surge,
+        see :mod:`auvkit.allocation.constrained`).
+    failures : sequence of ThrusterFailure
+        Thrusters that stop at given times.
+    max_forward, max_reverse : (n,) arrays, optional
+        Override the vehicle's force limits (N).
+    lag : bool
+        First-order thruster dynamics with the vehicle's ``time_constants`` (s). The lag is
+        advanced once per new time value the simulator asks for (a sampled, first-order
+        accurate model); this block then runs in Python only.
+    """
+
+    def __init__(
+        self,
+        vehicle: Vehicle,
+        dofs: Sequence[str | int] = PAPER_DOFS,
+        *,
+        limits: bool = True,
+        H: np.ndarray | None = None,
+        priority: Mapping[str, float] | None = None,
+        failures: Sequence[ThrusterFailure] = (),
+        max_forward: np.ndarray | None = None,
+        max_reverse: np.ndarray | None = None,
+        lag: bool = False,
+    ) -> None:
+        self.configuration = configuration_matrix(vehicle, dofs)
+        cfg = self.configuration
+        n = cfg.count
+        self.force_names = cfg.names
+        self.dofs = cfg.dofs
+        self.limits = bool(limits)
+        self.H = np.eye(n) if H is None else np.asarray(H, dtype=float)
+        self.weights = priority_weights(cfg.dofs, priority)
+        th = vehicle.thrusters
+        fwd = np.asarray(th.max_forward if max_forward is None else max_forward, dtype=float).reshape(-1)
+        rev = np.asarray(th.max_reverse if max_reverse is None else max_reverse, dtype=float).reshape(-1)
+        if fwd.shape != (n,) or rev.shape != (n,) or np.any(~np.isfinite(fwd)) or np.any(~np.isfinite(rev)):
+            raise ConfigError(f"thruster limits need {n} finite values each")
+        if np.any(fwd <= 0) or np.any(rev < 0):
+            bad = cfg.names[int(np.argmin(np.minimum(fwd, rev + 1e-300)))]
+            raise ConfigError(f"thruster {bad}: max_forward must be > 0 and max_reverse >= 0 (N)")
+        self.max_forward = fwd
+        self.max_reverse = rev
+        for f in failures:
+            cfg.index(f.thruster)
+        self.failures = tuple(sorted(failures, key=lambda f: f.time))
+        self.lag = bool(lag)
+        self.time_constants = np.asarray(th.time_constants, dtype=float)
+        if self.lag and not np.any(self.time_constants > 0):
+            raise ConfigError("lag = true needs a thruster time_constant > 0 in the vehicle file")
+        self._configs = self._build_configs()
+        self._lag_t: float | None = None
+        self._lag_f = np.zeros(n)
+
+    # ---- configurations ------------------------------------------------------------------
+    def _build_configs(self) -> list[_Config]:
+        cfg = self.configuration
+        n = cfg.count
+        k = len(cfg.dofs)
+        times = sorted({f.time for f in self.failures})
+        starts = [-np.inf, *times]
+        out = []
+        for start in starts:
+            failed = tuple(f.thruster for f in self.failures if f.time <= start)
+            T = cfg.without(failed)
+            active = np.array([name not in failed for name in cfg.names])
+            lost = tuple(uncontrollable_dofs(T[:, active], cfg.dofs)) if active.any() else cfg.dof_names
+            P = np.zeros((n, k))
+            if not lost:
+                P[active] = svd_allocation(T[:, active], self.H[np.ix_(active, active)]).P
+            lo = np.where(active, -self.max_reverse, 0.0)
+            hi = np.where(active, self.max_forward, 0.0)
+            Q = T.T @ (self.weights[:, None] * T) + regularisation(T, self.weights) * self.H
+            out.append(_Config(float(start), failed, P, T, lo, hi, Q, lost))
+        return out
+
+    def _config_at(self, t: float) -> _Config:
+        c = self._configs[0]
+        for cand in self._configs[1:]:
+            if t >= cand.start:
+                c = cand
+        return c
+
+    @property
+    def loss(self) -> tuple[float, str, tuple[str, ...]] | None:
+        """(time, failed thruster(s), lost DOFs) of the first failure that leaves a DOF uncontrollable."""
+        for c in self._configs[1:]:
+            if c.lost:
+                newly = [f.thruster for f in self.failures if f.time == c.start]
+                return c.start, ", ".join(newly), c.lost
+        return None
+
+    # ---- the block -----------------------------------------------------------------------
+    def allocate(self, t: float, tau_cmd: np.ndarray) -> np.ndarray:
+        """Thruster forces (N) for the commanded 6-wrench at time ``t`` (no lag)."""
+        c = self._config_at(t)
+        n = self.configuration.count
+        if c.lost:
+            return np.full(n, np.nan)
+        tau_k = np.asarray(tau_cmd, dtype=float)[list(self.dofs)]
+        f = c.P @ tau_k
+        if self.limits and (np.any(f < c.lower) or np.any(f > c.upper)):
+            f = constrained_allocation(
+                c.T, tau_k, c.lower, c.upper, weights=self.weights, H=self.H, names=self.force_names
+            ).forces
+        return f
+
+    def apply(self, t: float, tau_cmd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(applied wrench T6 f (6,), thruster forces f (n,)) for the commanded wrench."""
+        f = self.allocate(t, tau_cmd)
+        if self.lag:
+            f = self._lagged(t, f)
+        return self.configuration.full @ f, f
+
+    def _lagged(self, t: float, f_cmd: np.ndarray) -> np.ndarray:
+        if self._lag_t is None or t < self._lag_t:
+            self._lag_t = t
+            self._lag_f = np.zeros_like(f_cmd)
+        elif t > self._lag_t:
+            tc = self.time_constants
+            a = np.where(tc > 0, 1.0 - np.exp(-(t - self._lag_t) / np.where(tc > 0, tc, 1.0)), 1.0)
+            self._lag_f = self._lag_f + a * (f_cmd - self._lag_f)
+            self._lag_t = t
+        failed = list(self._config_at(t).failed)
+        out = self._lag_f.copy()
+        out[[self.configuration.index(n) for n in failed]] = 0.0
+        return out
+
+    def compiled_spec(self) -> CompiledSpec | None:
+        """Kind ALLOC_CONSTRAINED or ALLOC_MIN_NORM with the packed parameters; None with ``lag``."""
+        if self.lag:
+            return None
+        from auvkit.core.actuator_kernels import ALLOC_CONSTRAINED, ALLOC_MIN_NORM
+
+        return CompiledSpec(ALLOC_CONSTRAINED if self.limits else ALLOC_MIN_NORM, pack_allocator(self))
+
+
+def pack_allocator(a: ThrustAllocator) -> np.ndarray:
+    """The flat parameter vector of :func:`auvkit.core.allocation_kernels.allocate`."""
+    n = a.configuration.count
+    k = len(a.dofs)
+    o_time, o_ok, o_p, o_tk, o_lo, o_hi, o_q, size = ak.cfg_offsets(n, k)
+    dofs_off = ak.N_HEADER
+    t6_off = dofs_off + 2 * k
+    cfg_off = t6_off + 6 * n
+    ap = np.zeros(cfg_off + size * len(a._configs))
+    ap[ak.H_N] = n
+    ap[ak.H_K] = k
+    ap[ak.H_NCFG] = len(a._configs)
+    ap[ak.H_DOFS] = dofs_off
+    ap[ak.H_T6] = t6_off
+    ap[ak.H_CFG] = cfg_off
+    ap[ak.H_CFG_SIZE] = size
+    ap[dofs_off : dofs_off + k] = a.dofs
+    ap[dofs_off + k : dofs_off + 2 * k] = a.weights
+    ap[t6_off : t6_off + 6 * n] = a.configuration.full.ravel()
+    for c_i, c in enumerate(a._configs):
+        b = cfg_off + c_i * size
+        ap[b + o_time] = c.start if np.isfinite(c.start) else -1e300
+        ap[b + o_ok] = 0.0 if c.lost else 1.0
+        ap[b + o_p : b + o_p + n * k] = c.P.ravel()
+        ap[b + o_tk : b + o_tk + k * n] = c.T.ravel()
+        ap[b + o_lo : b + o_lo + n] = c.lower
+        ap[b + o_hi : b + o_hi + n] = c.upper
+        ap[b + o_q : b + o_q + n * n] = c.Q.ravel()
+    return ap
+
+
+def allocation_summary(result: Any, allocator: ThrustAllocator) -> dict[str, Any]:
+    """What the allocation did over a run: shortfall per DOF, time at a limit per thruster.
+
+    ``result`` is a :class:`auvkit.sim.SimulationResult` run with ``allocator``.
+    """
+    from auvkit.allocation.configuration import DOF_NAMES
+
+    dofs = list(allocator.dofs)
+    short = result.tau_cmd[:, dofs] - result.tau[:, dofs]
+    scale = np.maximum(1.0, np.abs(result.tau_cmd[:, dofs]).max(axis=1))
+    unattained = np.max(np.abs(short), axis=1) > 1e-4 * scale
+    f = result.forces
+    at_lim = (f >= allocator.max_forward - 1e-6) | (f <= -allocator.max_reverse + 1e-6)
+    dt = float(result.meta.get("dt", 1.0))
+    return {
+        "limits": allocator.limits,
+        "time_unattained_s": float(unattained.sum() * dt),
+        "max_shortfall": {DOF_NAMES[d]: float(np.max(np.abs(short[:, j]))) for j, d in enumerate(dofs)},
+        "time_at_limit_s": {
+            name: float(at_lim[:, i].sum() * dt) for i, name in enumerate(allocator.force_names)
+        },
+        "priority": {DOF_NAMES[d]: float(w) for d, w in zip(dofs, allocator.weights, strict=True)},
+    }
+
+
+def simulate_allocated(
+    vehicle: Vehicle, controller: Controller, allocator: ThrustAllocator, *, t_final: float, t0: float = 0.0,
+    **kwargs: Any,
+) -> Any:
+    """:func:`auvkit.sim.simulate` that stops cleanly when a failure leaves a DOF uncontrollable.
+
+    The run ends at the failure time with ``status = "uncontrollable"`` and a message naming the
+    failed thruster and the lost DOFs; the results up to then are kept. Other arguments go to
+    :func:`auvkit.sim.simulate`.
+    """
+    from auvkit.sim.simulator import simulate
+
+    loss = allocator.loss
+    if loss is None or loss[0] >= t_final:
+        res = simulate(vehicle, controller, actuator=allocator, t_final=t_final, t0=t0, **kwargs)
+        res.meta["allocation"] = allocation_summary(res, allocator)
+        return res
+    t_loss, who, lost = loss
+    msg = (
+        f"stopped at t = {t_loss:g} s: after thruster {who} failed the remaining thrusters cannot "
+        f"produce {' and '.join(lost)}"
+    )
+    if t_loss <= t0:
+        raise ConfigError(msg.replace("stopped at", "cannot start at"))
+    dt = float(kwargs.get("dt", 0.01))
+    # the last grid point before the loss (the step that would cross it is not taken)
+    t_end = t0 + dt * np.floor((t_loss - t0) / dt * (1 + 1e-12) - 1e-9)
+    if t_end <= t0:
+        raise ConfigError(msg.replace("stopped at", "cannot start at"))
+    res = simulate(vehicle, controller, actuator=allocator, t_final=t_end, t0=t0, **kwargs)
+    res.meta["allocation"] = allocation_summary(res, allocator)
+    if res.ok:
+        res.status = "uncontrollable"
+        res.message = msg
+    return res

@@ -1,0 +1,146 @@
+"""Constrained thrust allocation: per-thruster force limits, priority when the demand is too big.
+
+The problem (a bounded weighted least-squares problem, solved here with
+:func:`scipy.optimize.lsq_linear`; its compiled twin is :func:`auvkit.core.allocation_kernels.box_qp`)
+
+    min_f  (T f - tau)^T W (T f - tau) + eps f^T H f   subject to  -f_rev <= f <= f_fwd,
+
+with W = diag(priority weights) over the controlled DOFs. Whenever the minimum-norm solution of
+eq. (59) lies inside the limits it is the answer (it attains tau with the least thrust), so the
+constrained allocator equals eq. (59) whenever no limit binds. When tau cannot be attained, the
+solution is the closest attainable wrench in the W-weighted norm. The default priority weights
+attitude (K, M, N) 10^4 times above surge (X), i.e. *attitude before surge*: surge thrust is
+given up first, because a vehicle that holds its attitude still heads for the set-point. (The
+wrench mixes N and N m with moment arms of ~0.15 m, so 10^4 makes the priority nearly strict.)
+The small ``eps`` (relative 1e-6) makes the solution unique (least thrust among equals).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from auvkit.allocation.configuration import DOF_NAMES, dof_indices
+from auvkit.allocation.minimum_norm import svd_allocation
+from auvkit.errors import ConfigError
+
+__all__ = ["AllocationResult", "DEFAULT_PRIORITY", "constrained_allocation", "priority_weights"]
+
+#: priority weights per DOF: attitude before surge (sway and heave, rarely controlled, like surge)
+DEFAULT_PRIORITY = {"surge": 1.0, "sway": 1.0, "heave": 1.0, "roll": 1e4, "pitch": 1e4, "yaw": 1e4}
+#: regularisation of the thrust norm, relative to the smallest weight times gamma_1^2
+EPS_REL = 1e-6
+
+
+def priority_weights(dofs: Sequence[int], priority: Mapping[str, float] | None = None) -> np.ndarray:
+    """The diagonal of W for the controlled DOFs ``dofs`` from a name -> weight mapping."""
+    pr = dict(DEFAULT_PRIORITY)
+    if priority is not None:
+        for name, w in priority.items():
+            i = dof_indices([name])[0]
+            if not (np.isfinite(w) and w > 0):
+                raise ConfigError(f"priority weight of {DOF_NAMES[i]} must be positive, got {w!r}")
+            pr[DOF_NAMES[i]] = float(w)
+    return np.array([pr[DOF_NAMES[d]] for d in dofs])
+
+
+def regularisation(T: np.ndarray, W: np.ndarray) -> float:
+    """eps of the thrust-norm term: EPS_REL * min(W) * gamma_1(T)^2."""
+    s = np.linalg.norm(T, 2)
+    return EPS_REL * float(np.min(W)) * max(s * s, 1e-12)
+
+
+@dataclass(frozen=True)
+class AllocationResult:
+    """One allocation: forces, the wrench they produce and whether the demand was attained.
+
+    Attributes
+    ----------
+    forces : (n,) thruster forces (N)
+    achieved : (k,) the wrench T f in the controlled DOFs (N, N m)
+    shortfall : (k,) demanded minus achieved (N, N m)
+    saturated : tuple of names of the thrusters at a limit
+    attained : bool, True when the demand is met (shortfall negligible)
+    """
+
+    forces: np.ndarray
+    achieved: np.ndarray
+    shortfall: np.ndarray
+    saturated: tuple[str, ...]
+    attained: bool
+
+
+def constrained_allocation(
+    T: np.ndarray,
+    tau: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    *,
+    weights: np.ndarray | None = None,
+    H: np.ndarray | None = None,
+    names: Sequence[str] | None = None,
+) -> AllocationResult:
+    """Thruster forces within ``lower <= f <= upper`` (N) for the wrench ``tau`` (k; N, N m).
+
+    Parameters
+    ----------
+    T : (k, n) array
+        Configuration matrix of the controlled DOFs.
+    tau : (k,) array
+        Demanded wrench.
+    lower, upper : (n,) arrays
+        Force limits (N): ``lower = -max_reverse``, ``upper = max_forward``; equal bounds fix
+        a thruster (a failed one at 0).
+    weights : (k,) array, optional
+        Priority weights W (default: all 1).
+    H : (n, n) array, optional
+        Thrust-norm weighting (eq. 60, identity by default).
+    names : sequence of str, optional
+        Thruster names for the ``saturated`` report.
+    """
+    T = np.asarray(T, dtype=float)
+    k, n = T.shape
+    tau = np.asarray(tau, dtype=float)
+    lo = np.asarray(lower, dtype=float)
+    hi = np.asarray(upper, dtype=float)
+    if tau.shape != (k,) or not np.all(np.isfinite(tau)):
+        raise ConfigError(f"the wrench must be {k} finite numbers, got {tau!r}")
+    if lo.shape != (n,) or hi.shape != (n,) or np.any(lo > hi) or np.any(lo > 0) or np.any(hi < 0):
+        raise ConfigError("force limits must satisfy lower <= 0 <= upper for every thruster")
+    W = np.ones(k) if weights is None else np.asarray(weights, dtype=float)
+    H = np.eye(n) if H is None else np.asarray(H, dtype=float)
+    names = tuple(names) if names is not None else tuple(f"f{i + 1}" for i in range(n))
+    active = hi > lo
+    f = np.zeros(n)
+    if np.any(active):
+        Ta = T[:, active]
+        try:
+            f_mn = svd_allocation(Ta, H[np.ix_(active, active)]).P @ tau
+        except ConfigError:
+            f_mn = None
+        if f_mn is not None and np.all(f_mn >= lo[active]) and np.all(f_mn <= hi[active]):
+            f[active] = f_mn
+        else:
+            from scipy.optimize import lsq_linear
+
+            eps = regularisation(T, W)
+            L = np.linalg.cholesky(H[np.ix_(active, active)]).T
+            A = np.vstack([np.sqrt(W)[:, None] * Ta, np.sqrt(eps) * L])
+            b = np.concatenate([np.sqrt(W) * tau, np.zeros(int(active.sum()))])
+            sol = lsq_linear(A, b, bounds=(lo[active], hi[active]), method="bvls", tol=1e-14)
+            f[active] = sol.x
+    achieved = T @ f
+    short = tau - achieved
+    scale = max(1.0, float(np.max(np.abs(tau))))
+    at_limit = tuple(
+        names[i] for i in range(n) if active[i] and (f[i] <= lo[i] + 1e-9 or f[i] >= hi[i] - 1e-9)
+    )
+    return AllocationResult(
+        forces=f,
+        achieved=achieved,
+        shortfall=short,
+        saturated=at_limit,
+        attained=bool(np.max(np.abs(short)) <= 1e-4 * scale),
+    )
