@@ -1,7 +1,22 @@
 """auvkit: model, identify, control and simulate autonomous underwater vehicles."""
 
-from auvkit.model import ModelOptions, Vehicle, list_vehicles, load_vehicle
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
 
 __version__ = "0.1.0"
 
 __all__ = ["ModelOptions", "Vehicle", "__version__", "list_vehicles", "load_vehicle"]
+
+if TYPE_CHECKING:
+    from auvkit.model import ModelOptions, Vehicle, list_vehicles, load_vehicle
+
+
+def __getattr__(name: str) -> Any:
+    # Lazy, so that importing ``auvkit.core`` (the compiled kernels) does not pull in the
+    # model layer and pydantic (the layering rule of docs/architecture.md).
+    if name in ("ModelOptions", "Vehicle", "list_vehicles", "load_vehicle"):
+        import auvkit.model as _model
+
+        return getattr(_model, name)
+    raise AttributeError(f"module 'auvkit' has no attribute {name!r}")

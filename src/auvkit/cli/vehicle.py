@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import typer
+from rich.markup import escape
 from rich.table import Table
 
 from auvkit.cli.common import console, print_json, user_errors
@@ -23,7 +24,7 @@ def list_cmd() -> None:
     table = Table("name", "description")
     for name in list_vehicles():
         cfg = load_vehicle_config(name)
-        table.add_row(name, cfg.description)
+        table.add_row(escape(name), escape(cfg.description))
     console.print(table)
 
 
@@ -69,7 +70,7 @@ def show_cmd(
             }
         )
         return
-    console.print(f"[bold]{v.name}[/]: {v.description}")
+    console.print(f"[bold]{escape(v.name)}[/]: {escape(v.description)}")
     console.print(
         f"mass {v.mass:.4g} kg, weight {v.weight:.4g} N, buoyancy {v.buoyancy:.4g} N, "
         f"r_G {v.r_g.tolist()} m, r_B {v.r_b.tolist()} m, max speed {v.max_speed} m/s"
@@ -104,7 +105,7 @@ def show_cmd(
             v.thrusters.max_reverse,
             strict=True,
         ):
-            th.add_row(n, _fmt(p), _fmt(d), f"{f:.4g}", f"{r:.4g}")
+            th.add_row(escape(n), _fmt(p), _fmt(d), f"{f:.4g}", f"{r:.4g}")
         console.print(th)
 
 
@@ -114,4 +115,4 @@ def check_cmd(path: Path = typer.Argument(..., help="vehicle TOML file to valida
     """Validate a vehicle file: exit 0 and say so, or one line naming the problem and exit 2."""
     cfg = load_vehicle_config(path)
     vehicle_from_config(cfg)
-    console.print(f"{path}: ok ({cfg.name}, {len(cfg.thrusters)} thrusters)")
+    console.print(escape(f"{path}: ok ({cfg.name}, {len(cfg.thrusters)} thrusters)"), highlight=False)

@@ -15,20 +15,26 @@ from numba import njit
 
 @njit(cache=True)
 def quat_to_rot(q, out):  # pragma: no cover - compiled
-    """R_b^n(q) into ``out`` (3x3); Fossen (2021) eq. (2.72), the transpose of paper eq. (73)."""
+    """R_b^n(q / |q|) into ``out`` (3x3); Fossen (2021) eq. (2.72), the transpose of paper eq. (73).
+
+    The rotation of the normalised quaternion, for any nonzero ``q``: the RK4 stage states
+    carry quaternions whose norm differs from 1 by O(dt^2), and a rotation matrix built from
+    them must still be orthogonal (the numpy twin does the same, so both engines agree).
+    """
     e0 = q[0]
     e1 = q[1]
     e2 = q[2]
     e3 = q[3]
-    out[0, 0] = 1.0 - 2.0 * (e2 * e2 + e3 * e3)
-    out[0, 1] = 2.0 * (e1 * e2 - e3 * e0)
-    out[0, 2] = 2.0 * (e1 * e3 + e2 * e0)
-    out[1, 0] = 2.0 * (e1 * e2 + e3 * e0)
-    out[1, 1] = 1.0 - 2.0 * (e1 * e1 + e3 * e3)
-    out[1, 2] = 2.0 * (e2 * e3 - e1 * e0)
-    out[2, 0] = 2.0 * (e1 * e3 - e2 * e0)
-    out[2, 1] = 2.0 * (e2 * e3 + e1 * e0)
-    out[2, 2] = 1.0 - 2.0 * (e1 * e1 + e2 * e2)
+    c = 2.0 / (e0 * e0 + e1 * e1 + e2 * e2 + e3 * e3)
+    out[0, 0] = 1.0 - c * (e2 * e2 + e3 * e3)
+    out[0, 1] = c * (e1 * e2 - e3 * e0)
+    out[0, 2] = c * (e1 * e3 + e2 * e0)
+    out[1, 0] = c * (e1 * e2 + e3 * e0)
+    out[1, 1] = 1.0 - c * (e1 * e1 + e3 * e3)
+    out[1, 2] = c * (e2 * e3 - e1 * e0)
+    out[2, 0] = c * (e1 * e3 - e2 * e0)
+    out[2, 1] = c * (e2 * e3 + e1 * e0)
+    out[2, 2] = 1.0 - c * (e1 * e1 + e2 * e2)
 
 
 @njit(cache=True)
@@ -79,11 +85,12 @@ def quat_to_euler(q, out):  # pragma: no cover - compiled
     e1 = q[1]
     e2 = q[2]
     e3 = q[3]
-    r32 = 2.0 * (e2 * e3 + e1 * e0)
-    r33 = 1.0 - 2.0 * (e1 * e1 + e2 * e2)
-    r31 = 2.0 * (e1 * e3 - e2 * e0)
-    r21 = 2.0 * (e1 * e2 + e3 * e0)
-    r11 = 1.0 - 2.0 * (e2 * e2 + e3 * e3)
+    c = 2.0 / (e0 * e0 + e1 * e1 + e2 * e2 + e3 * e3)
+    r32 = c * (e2 * e3 + e1 * e0)
+    r33 = 1.0 - c * (e1 * e1 + e2 * e2)
+    r31 = c * (e1 * e3 - e2 * e0)
+    r21 = c * (e1 * e2 + e3 * e0)
+    r11 = 1.0 - c * (e2 * e2 + e3 * e3)
     if r31 > 1.0:
         r31 = 1.0
     elif r31 < -1.0:

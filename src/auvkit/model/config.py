@@ -252,13 +252,14 @@ def format_validation_error(exc: Exception, source: str) -> str:
 
     if isinstance(exc, ValidationError):
         err = exc.errors()[0]
-        loc = ".".join(str(p) for p in err["loc"]) or "(file)"
+        loc = ".".join(str(p) for p in err["loc"])
         msg = err["msg"]
         msg = msg.removeprefix("Value error, ")
         if err["type"] == "extra_forbidden":
             msg = "unknown key"
         extra = f" (and {exc.error_count() - 1} more)" if exc.error_count() > 1 else ""
-        return f"{source}: {loc}: {msg}{extra}"
+        # whole-file checks name their field in the message itself ("added_mass: ...")
+        return f"{source}: {loc}: {msg}{extra}" if loc else f"{source}: {msg}{extra}"
     return f"{source}: {exc}"
 
 

@@ -78,13 +78,18 @@ def euler_J(eta: np.ndarray) -> np.ndarray:
 
 
 def quat_to_rot(q: np.ndarray) -> np.ndarray:
-    """R_b^n(q), Fossen (2021) eq. (2.72); the transpose of paper eq. (73)."""
+    """R_b^n(q / |q|), Fossen (2021) eq. (2.72); the transpose of paper eq. (73).
+
+    The rotation of the normalised quaternion for any nonzero ``q`` (RK4 stage quaternions
+    are off unit norm by O(dt^2)); the compiled twin computes the same matrix.
+    """
     e0, e1, e2, e3 = q
+    c = 2.0 / (e0 * e0 + e1 * e1 + e2 * e2 + e3 * e3)
     return np.array(
         [
-            [1 - 2 * (e2 * e2 + e3 * e3), 2 * (e1 * e2 - e3 * e0), 2 * (e1 * e3 + e2 * e0)],
-            [2 * (e1 * e2 + e3 * e0), 1 - 2 * (e1 * e1 + e3 * e3), 2 * (e2 * e3 - e1 * e0)],
-            [2 * (e1 * e3 - e2 * e0), 2 * (e2 * e3 + e1 * e0), 1 - 2 * (e1 * e1 + e2 * e2)],
+            [1 - c * (e2 * e2 + e3 * e3), c * (e1 * e2 - e3 * e0), c * (e1 * e3 + e2 * e0)],
+            [c * (e1 * e2 + e3 * e0), 1 - c * (e1 * e1 + e3 * e3), c * (e2 * e3 - e1 * e0)],
+            [c * (e1 * e3 - e2 * e0), c * (e2 * e3 + e1 * e0), 1 - c * (e1 * e1 + e2 * e2)],
         ]
     )
 

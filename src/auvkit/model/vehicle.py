@@ -274,5 +274,5 @@ class Vehicle:
         if eta.shape == (6,):
             return rot_zyx(eta[3], eta[4], eta[5])
         if eta.shape == (7,):
-            return quat_to_rot(eta[3:] / np.linalg.norm(eta[3:]))
+            return quat_to_rot(eta[3:])  # the rotation of q / |q|, exactly as the compiled core
         raise ValueError(f"eta must have 6 (Euler) or 7 (quaternion) entries, got shape {eta.shape}")

@@ -60,25 +60,29 @@ def _as_func(
     return None, arr
 
 
-def _describe(z: np.ndarray, t: float, bounds: Bounds) -> str:
+def _describe(z: np.ndarray, t: float, bounds: Bounds, failure: str = "") -> str:
     x = z[: L.N_STATE]
     bad = [i for i in range(L.N_STATE) if not np.isfinite(x[i])]
-    if bad:
+    if failure:
+        reason = failure
+    elif bad:
         what = ", ".join(f"{_STATE_NAMES[i]} = {x[i]}" for i in bad[:4])
         reason = f"the state became non-finite ({what})"
     else:
         nu = x[L.NU :]
         i = int(np.argmax(np.abs(nu[:3]) / bounds.max_speed))
         j = int(np.argmax(np.abs(nu[3:]) / bounds.max_rate))
-        if abs(nu[i]) > bounds.max_speed:
+        # ">=" within rounding: solve_ivp's event stops the run exactly on the bound
+        if abs(nu[i]) >= bounds.max_speed * (1 - 1e-9):
             reason = f"{_STATE_NAMES[7 + i]} = {nu[i]:.4g} m/s exceeds the bound {bounds.max_speed:g} m/s"
-        elif abs(nu[3 + j]) > bounds.max_rate:
+        elif abs(nu[3 + j]) >= bounds.max_rate * (1 - 1e-9):
             reason = (
                 f"{_STATE_NAMES[10 + j]} = {nu[3 + j]:.4g} rad/s exceeds the bound {bounds.max_rate:g} rad/s"
             )
         else:
             reason = "the commanded wrench became non-finite"
-    return f"simulation diverged at t = {t:.6g} s: {reason}"
+    state = "[" + ", ".join(f"{v:.4g}" for v in x) + "]"
+    return f"simulation diverged at t = {t:.6g} s: {reason}; state [p_n, q, nu] = {state}"
 
 
 class _Loop:
@@ -97,6 +101,7 @@ class _Loop:
         self.actuator = actuator
         self.current_f, self.current_c = current
         self.tau_e_f, self.tau_e_c = tau_e
+        self.failure = ""  # set when solve_ivp stops without a bound being crossed
 
     def _current(self, t: float) -> tuple[np.ndarray | None, np.ndarray | None]:
         if self.current_f is not None:
@@ -224,6 +229,7 @@ def simulate(
     forces = np.zeros((n, nf))
     sig = np.zeros((n, nsig))
 
+    loop: _Loop | None = None
     if use_compiled:
         from auvkit.core.closed_loop import run_closed_loop
 
@@ -255,7 +261,8 @@ def simulate(
     )
     if n_valid < n:
         result.status = "diverged"
-        result.message = _describe(z[n_valid - 1], float(t[n_valid - 1]), bounds)
+        failure = loop.failure if loop is not None else ""
+        result.message = _describe(z[n_valid - 1], float(t[n_valid - 1]), bounds, failure)
         if method == "rk4":
             result.message += f" (dt = {dt:g} s; a stiff start may need a smaller step or actuator limits)"
         if on_divergence == "raise":
@@ -326,8 +333,14 @@ def _solve_ivp(loop: _Loop, z0, t, method, rtol, atol, bounds, z, tau_cmd, tau, 
     if m < t.shape[0] and m < z.shape[0]:
         # the event fired between grid points: record the bad state as the last row
         if sol.t_events and len(sol.t_events[0]):
+            # the last row is the state at the event, at the event's time (not a grid time)
+            t[m] = sol.t_events[0][0]
             z[m] = sol.y_events[0][0]
+            _, tc, ta, ff = loop.rhs(float(t[m]), z[m])
+            _log(loop, m, float(t[m]), z[m], tc, ta, ff, tau_cmd, tau, forces, sig)
             return m + 1
+    if not sol.success and m < t.shape[0]:
+        loop.failure = f"solve_ivp stopped after the last valid grid point: {sol.message}"
     if not sol.success and m == t.shape[0]:
         raise DivergenceError(f"solve_ivp failed: {sol.message}", float(sol.t[-1]))
     return m
