@@ -18,7 +18,7 @@ import numpy as np
 from numba import njit
 
 from auvkit.core import layout as L
-from auvkit.core.kinematics import quat_normalize, quat_rate, quat_to_rot
+from auvkit.core.kinematics import quat_normalize, quat_to_rot
 
 N_SCRATCH = 32
 
@@ -61,7 +61,8 @@ def _coriolis_times(mflat, off, v, out, sign):  # pragma: no cover - compiled
 def generalized_forces(x, tau, p, R, nur, f):  # pragma: no cover - compiled
     """f = tau + tau_e - C nu - D nu_r - g + M_A nu_c' (all but M nu'), N and N m.
 
-    ``R`` (3x3) receives R_b^n(q), ``nur`` (6) the relative velocity; writes ``f`` (6).
+    ``R`` (3x3) receives R_b^n(q / |q|), ``nur`` (6) the relative velocity; writes ``f`` (6).
+    The readable form; :func:`plant_rhs` computes the same on scalars (a test holds them equal).
     """
     quat_to_rot(x[3:7], R)
     nu = x[7:13]
@@ -129,19 +130,181 @@ def generalized_forces(x, tau, p, R, nur, f):  # pragma: no cover - compiled
 def plant_rhs(x, tau, p, xdot, s):  # pragma: no cover - compiled
     """x' of the 13-state plant for body wrench ``tau`` (N, N m); writes ``xdot``.
 
-    ``s`` is scratch of length >= ``N_SCRATCH`` (nothing is allocated here).
+    ``s`` is scratch of length >= ``N_SCRATCH``; only ``s[0:21]`` is touched: on return it
+    holds R_b^n(q) (row-major, ``s[0:9]``), nu_r (``s[9:15]``) and the generalized force
+    f = M nu' (``s[15:21]``), exactly as :func:`generalized_forces` computes them. Nothing
+    is allocated. This is :func:`generalized_forces` followed by the kinematics and
+    nu' = M^-1 f, written out on scalars (no array views, no per-call reshape): the hot path.
     """
-    R = s[0:9].reshape((3, 3))
-    f = s[15:21]
-    generalized_forces(x, tau, p, R, s[9:15], f)
-    for i in range(3):
-        xdot[i] = R[i, 0] * x[7] + R[i, 1] * x[8] + R[i, 2] * x[9]
-    quat_rate(x[3:7], x[10:13], xdot[3:7])
+    # rotation of q / |q| (Fossen 2021 eq. 2.72), as core.kinematics.quat_to_rot
+    e0 = x[3]
+    e1 = x[4]
+    e2 = x[5]
+    e3 = x[6]
+    c = 2.0 / (e0 * e0 + e1 * e1 + e2 * e2 + e3 * e3)
+    r00 = 1.0 - c * (e2 * e2 + e3 * e3)
+    r01 = c * (e1 * e2 - e3 * e0)
+    r02 = c * (e1 * e3 + e2 * e0)
+    r10 = c * (e1 * e2 + e3 * e0)
+    r11 = 1.0 - c * (e1 * e1 + e3 * e3)
+    r12 = c * (e2 * e3 - e1 * e0)
+    r20 = c * (e1 * e3 - e2 * e0)
+    r21 = c * (e2 * e3 + e1 * e0)
+    r22 = 1.0 - c * (e1 * e1 + e2 * e2)
+    s[0] = r00
+    s[1] = r01
+    s[2] = r02
+    s[3] = r10
+    s[4] = r11
+    s[5] = r12
+    s[6] = r20
+    s[7] = r21
+    s[8] = r22
+    u = x[7]
+    v = x[8]
+    w = x[9]
+    wp = x[10]
+    wq = x[11]
+    wr = x[12]
+    # current in body axes c_b = R^T v_c and nu_r = nu - [c_b; 0]
+    vc0 = p[L.VC]
+    vc1 = p[L.VC + 1]
+    vc2 = p[L.VC + 2]
+    cb0 = r00 * vc0 + r10 * vc1 + r20 * vc2
+    cb1 = r01 * vc0 + r11 * vc1 + r21 * vc2
+    cb2 = r02 * vc0 + r12 * vc1 + r22 * vc2
+    n0 = u - cb0
+    n1 = v - cb1
+    n2 = w - cb2
+    s[9] = n0
+    s[10] = n1
+    s[11] = n2
+    s[12] = wp
+    s[13] = wq
+    s[14] = wr
+    f0 = tau[0] + p[L.TAUE]
+    f1 = tau[1] + p[L.TAUE + 1]
+    f2 = tau[2] + p[L.TAUE + 2]
+    f3 = tau[3] + p[L.TAUE + 3]
+    f4 = tau[4] + p[L.TAUE + 4]
+    f5 = tau[5] + p[L.TAUE + 5]
+    if p[L.F_CRB] != 0.0:
+        # C_RB(nu) nu = [w x a; v1 x a + w x b], a = M11 v1 + M12 w, b = M21 v1 + M22 w (eq. 6.43)
+        o = L.MRB
+        a0 = p[o] * u + p[o + 1] * v + p[o + 2] * w + p[o + 3] * wp + p[o + 4] * wq + p[o + 5] * wr
+        a1 = p[o + 6] * u + p[o + 7] * v + p[o + 8] * w + p[o + 9] * wp + p[o + 10] * wq + p[o + 11] * wr
+        a2 = p[o + 12] * u + p[o + 13] * v + p[o + 14] * w + p[o + 15] * wp + p[o + 16] * wq + p[o + 17] * wr
+        b0 = p[o + 18] * u + p[o + 19] * v + p[o + 20] * w + p[o + 21] * wp + p[o + 22] * wq + p[o + 23] * wr
+        b1 = p[o + 24] * u + p[o + 25] * v + p[o + 26] * w + p[o + 27] * wp + p[o + 28] * wq + p[o + 29] * wr
+        b2 = p[o + 30] * u + p[o + 31] * v + p[o + 32] * w + p[o + 33] * wp + p[o + 34] * wq + p[o + 35] * wr
+        f0 -= wq * a2 - wr * a1
+        f1 -= wr * a0 - wp * a2
+        f2 -= wp * a1 - wq * a0
+        f3 -= v * a2 - w * a1 + wq * b2 - wr * b1
+        f4 -= w * a0 - u * a2 + wr * b0 - wp * b2
+        f5 -= u * a1 - v * a0 + wp * b1 - wq * b0
+    if p[L.F_CA] != 0.0:
+        # C_A(nu_r) nu_r, the same parametrisation on M_A
+        o = L.MA
+        a0 = p[o] * n0 + p[o + 1] * n1 + p[o + 2] * n2 + p[o + 3] * wp + p[o + 4] * wq + p[o + 5] * wr
+        a1 = p[o + 6] * n0 + p[o + 7] * n1 + p[o + 8] * n2 + p[o + 9] * wp + p[o + 10] * wq + p[o + 11] * wr
+        a2 = (
+            p[o + 12] * n0 + p[o + 13] * n1 + p[o + 14] * n2
+            + p[o + 15] * wp + p[o + 16] * wq + p[o + 17] * wr
+        )
+        b0 = (
+            p[o + 18] * n0 + p[o + 19] * n1 + p[o + 20] * n2
+            + p[o + 21] * wp + p[o + 22] * wq + p[o + 23] * wr
+        )
+        b1 = (
+            p[o + 24] * n0 + p[o + 25] * n1 + p[o + 26] * n2
+            + p[o + 27] * wp + p[o + 28] * wq + p[o + 29] * wr
+        )
+        b2 = (
+            p[o + 30] * n0 + p[o + 31] * n1 + p[o + 32] * n2
+            + p[o + 33] * wp + p[o + 34] * wq + p[o + 35] * wr
+        )
+        f0 -= wq * a2 - wr * a1
+        f1 -= wr * a0 - wp * a2
+        f2 -= wp * a1 - wq * a0
+        f3 -= n1 * a2 - n2 * a1 + wq * b2 - wr * b1
+        f4 -= n2 * a0 - n0 * a2 + wr * b0 - wp * b2
+        f5 -= n0 * a1 - n1 * a0 + wp * b1 - wq * b0
+    # damping on the relative velocity: D_l nu_r + D_q (|nu_r| nu_r)
+    q0 = abs(n0) * n0
+    q1 = abs(n1) * n1
+    q2 = abs(n2) * n2
+    q3 = abs(wp) * wp
+    q4 = abs(wq) * wq
+    q5 = abs(wr) * wr
     for i in range(6):
-        s = 0.0
-        for j in range(6):
-            s += p[L.MINV + 6 * i + j] * f[j]
-        xdot[7 + i] = s
+        o = L.DL + 6 * i
+        k = L.DQ + 6 * i
+        s[15 + i] = (
+            p[o] * n0 + p[o + 1] * n1 + p[o + 2] * n2 + p[o + 3] * wp + p[o + 4] * wq + p[o + 5] * wr
+            + p[k] * q0 + p[k + 1] * q1 + p[k + 2] * q2 + p[k + 3] * q3 + p[k + 4] * q4 + p[k + 5] * q5
+        )
+    f0 -= s[15]
+    f1 -= s[16]
+    f2 -= s[17]
+    f3 -= s[18]
+    f4 -= s[19]
+    f5 -= s[20]
+    # M_A nu_c' with nu_c' = [-(omega x c_b); 0] (constant irrotational current)
+    if vc0 != 0.0 or vc1 != 0.0 or vc2 != 0.0:
+        d0 = -(wq * cb2 - wr * cb1)
+        d1 = -(wr * cb0 - wp * cb2)
+        d2 = -(wp * cb1 - wq * cb0)
+        o = L.MA
+        f0 += p[o] * d0 + p[o + 1] * d1 + p[o + 2] * d2
+        f1 += p[o + 6] * d0 + p[o + 7] * d1 + p[o + 8] * d2
+        f2 += p[o + 12] * d0 + p[o + 13] * d1 + p[o + 14] * d2
+        f3 += p[o + 18] * d0 + p[o + 19] * d1 + p[o + 20] * d2
+        f4 += p[o + 24] * d0 + p[o + 25] * d1 + p[o + 26] * d2
+        f5 += p[o + 30] * d0 + p[o + 31] * d1 + p[o + 32] * d2
+    if p[L.F_G] != 0.0:
+        # -g(q) = [f_g + f_b; r_g x f_g + r_b x f_b], f_g = R^T [0,0,W], f_b = -R^T [0,0,B] (Fossen eq. 4.6)
+        Wt = p[L.W]
+        Bt = p[L.B]
+        fg0 = Wt * r20
+        fg1 = Wt * r21
+        fg2 = Wt * r22
+        fb0 = -Bt * r20
+        fb1 = -Bt * r21
+        fb2 = -Bt * r22
+        xg = p[L.RG]
+        yg = p[L.RG + 1]
+        zg = p[L.RG + 2]
+        xb = p[L.RB]
+        yb = p[L.RB + 1]
+        zb = p[L.RB + 2]
+        f0 += fg0 + fb0
+        f1 += fg1 + fb1
+        f2 += fg2 + fb2
+        f3 += (yg * fg2 - zg * fg1) + (yb * fb2 - zb * fb1)
+        f4 += (zg * fg0 - xg * fg2) + (zb * fb0 - xb * fb2)
+        f5 += (xg * fg1 - yg * fg0) + (xb * fb1 - yb * fb0)
+    s[15] = f0
+    s[16] = f1
+    s[17] = f2
+    s[18] = f3
+    s[19] = f4
+    s[20] = f5
+    # kinematics: p_n' = R v1 (Fossen eq. 2.40), q' = T(q) omega (eq. 2.85)
+    xdot[0] = r00 * u + r01 * v + r02 * w
+    xdot[1] = r10 * u + r11 * v + r12 * w
+    xdot[2] = r20 * u + r21 * v + r22 * w
+    xdot[3] = 0.5 * (-e1 * wp - e2 * wq - e3 * wr)
+    xdot[4] = 0.5 * (e0 * wp - e3 * wq + e2 * wr)
+    xdot[5] = 0.5 * (e3 * wp + e0 * wq - e1 * wr)
+    xdot[6] = 0.5 * (-e2 * wp + e1 * wq + e0 * wr)
+    # nu' = M^-1 f
+    for i in range(6):
+        o = L.MINV + 6 * i
+        xdot[7 + i] = (
+            p[o] * f0 + p[o + 1] * f1 + p[o + 2] * f2
+            + p[o + 3] * f3 + p[o + 4] * f4 + p[o + 5] * f5
+        )
 
 
 @njit(cache=True)
