@@ -1,0 +1,320 @@
+"""The Monte Carlo study file (TOML), validated by pydantic; SI units except where a key says ``_deg``.
+
+A study names a vehicle, a controller and a reference, the simulation settings, the
+distributions of the uncertain quantities and the success criteria. Loading a bad file raises
+:class:`~auvkit.errors.ConfigError` with one line ``source: field.path: problem``.
+See ``docs/studies.md`` for the reference of every key.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import tomllib
+from importlib import resources
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+
+from auvkit.errors import ConfigError
+from auvkit.model.config import format_validation_error
+
+__all__ = [
+    "ControllerConfig",
+    "Distribution",
+    "InitialConfig",
+    "MetricsConfig",
+    "ReferenceConfig",
+    "SimulationConfig",
+    "StudyConfig",
+    "StudyInfo",
+    "UncertaintyConfig",
+    "list_studies",
+    "load_study",
+    "parse_study",
+]
+
+_DATA = "auvkit.studies.data"
+
+Vec3 = Annotated[list[float], Field(min_length=3, max_length=3)]
+Vec6 = Annotated[list[float], Field(min_length=6, max_length=6)]
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class Distribution(_Strict):
+    """A scalar distribution: ``uniform`` on [low, high], ``normal`` (mean, std) or ``fixed`` (value)."""
+
+    dist: Literal["uniform", "normal", "fixed"] = "uniform"
+    low: float = 0.0
+    high: float = 0.0
+    mean: float = 0.0
+    std: float = 0.0
+    value: float = 0.0
+
+    @model_validator(mode="after")
+    def _check(self) -> Distribution:
+        for name in ("low", "high", "mean", "std", "value"):
+            if not math.isfinite(getattr(self, name)):
+                raise ValueError(f"{name} must be finite")
+        if self.dist == "uniform" and self.high < self.low:
+            raise ValueError(f"uniform needs low <= high, got low = {self.low}, high = {self.high}")
+        if self.dist == "normal" and self.std < 0:
+            raise ValueError(f"normal needs std >= 0, got {self.std}")
+        return self
+
+    def bounds(self) -> tuple[float, float]:
+        """The smallest and largest value the distribution can take (normal: +-inf unless std = 0)."""
+        if self.dist == "uniform":
+            return self.low, self.high
+        if self.dist == "fixed":
+            return self.value, self.value
+        if self.std == 0:
+            return self.mean, self.mean
+        return -math.inf, math.inf
+
+
+def _relative(v: Any) -> Any:
+    """A bare number r means a relative deviation uniform on [-r, +r]."""
+    if isinstance(v, int | float) and not isinstance(v, bool):
+        return {"dist": "uniform", "low": -abs(float(v)), "high": abs(float(v))}
+    return v
+
+
+class StudyInfo(_Strict):
+    """``[study]``: name, number of runs, seed, runs per chunk."""
+
+    name: str = Field(min_length=1)
+    description: str = ""
+    runs: int = Field(ge=1, le=10_000_000)
+    seed: int = Field(ge=0)
+    chunk_runs: int = Field(default=100, ge=1, le=100_000)
+
+
+class VehicleRef(_Strict):
+    """``[vehicle]``: a shipped vehicle name or a path to a vehicle file."""
+
+    file: str = "bandara"
+    added_coriolis: bool = True
+    restoring: bool = True
+
+
+class SimulationConfig(_Strict):
+    """``[simulation]``: duration (s), RK4 step (s), logging interval (s), sampled control."""
+
+    t_final: float = Field(gt=0)
+    dt: float = Field(default=0.01, gt=0)
+    log_interval: float = Field(default=0.5, gt=0)
+    sampled: bool = False
+
+    @model_validator(mode="after")
+    def _check(self) -> SimulationConfig:
+        if not (math.isfinite(self.t_final) and math.isfinite(self.dt)):
+            raise ValueError("t_final and dt must be finite")
+        if self.dt > self.t_final:
+            raise ValueError(f"dt = {self.dt} s is longer than t_final = {self.t_final} s")
+        if self.log_interval < self.dt:
+            raise ValueError(f"log_interval = {self.log_interval} s is shorter than dt = {self.dt} s")
+        if self.t_final / self.dt > 1e8:
+            raise ValueError("more than 1e8 steps per run")
+        return self
+
+    @property
+    def n_steps(self) -> int:
+        """Steps per run."""
+        return int(round(self.t_final / self.dt))
+
+    @property
+    def stride(self) -> int:
+        """Grid points between logged rows."""
+        return max(1, int(round(self.log_interval / self.dt)))
+
+
+class ControllerConfig(_Strict):
+    """``[controller]``: the control law and its gains.
+
+    ``pd``: pose-holding/tracking PD with quaternion attitude error (``kp``, ``kd``), the
+    restoring forces of the *nominal* vehicle compensated when ``restoring_compensation``.
+    """
+
+    type: Literal["pd"] = "pd"
+    kp: Vec6 = [40.0, 40.0, 40.0, 8.0, 8.0, 8.0]
+    kd: Vec6 = [60.0, 60.0, 60.0, 4.0, 4.0, 4.0]
+    restoring_compensation: bool = True
+
+    @field_validator("kp", "kd")
+    @classmethod
+    def _gains(cls, v: list[float]) -> list[float]:
+        if any(not math.isfinite(g) or g < 0 for g in v):
+            raise ValueError("gains must be finite and >= 0")
+        return v
+
+
+class ReferenceConfig(_Strict):
+    """``[reference]``: what the vehicle should do.
+
+    ``hold``: hold ``position`` (m, NED) at ``attitude_deg`` (roll, pitch, yaw in degrees).
+    """
+
+    type: Literal["hold"] = "hold"
+    position: Vec3 = [0.0, 0.0, 0.0]
+    attitude_deg: Vec3 = [0.0, 0.0, 0.0]
+
+
+class InitialConfig(_Strict):
+    """``[initial]``: the nominal initial state (m, degrees, m/s and rad/s)."""
+
+    position: Vec3 = [0.0, 0.0, 0.0]
+    attitude_deg: Vec3 = [0.0, 0.0, 0.0]
+    velocity: Vec6 = [0.0] * 6
+
+
+class SensorNoise(_Strict):
+    """Measurement-noise standard deviations (white, sampled once per step)."""
+
+    position: float = Field(default=0.0, ge=0)  # m
+    attitude_deg: float = Field(default=0.0, ge=0)  # deg
+    velocity: float = Field(default=0.0, ge=0)  # m/s
+    rate_deg: float = Field(default=0.0, ge=0)  # deg/s
+
+
+class UncertaintyConfig(_Strict):
+    """``[uncertainty]``: what varies from run to run.
+
+    ``added_mass`` and ``damping`` are *relative* deviations (0.3 = uniform +-30 %) applied
+    per DOF (``per_dof = true``, six independent factors) or as one factor; ``damping`` scales
+    the linear and quadratic coefficients alike. ``current_speed`` (m/s) and
+    ``current_direction_deg`` (horizontal, from north towards east) give a constant NED
+    current. ``initial_position`` (m) and ``initial_attitude_deg`` perturb the initial state
+    per axis. ``sensor_noise`` is held fixed over a study.
+    """
+
+    added_mass: Distribution | None = None
+    damping: Distribution | None = None
+    mass: Distribution | None = None
+    per_dof: bool = True
+    current_speed: Distribution | None = None
+    current_direction_deg: Distribution | None = None
+    initial_position: Distribution | None = None
+    initial_attitude_deg: Distribution | None = None
+    sensor_noise: SensorNoise = SensorNoise()
+
+    @field_validator("added_mass", "damping", "mass", mode="before")
+    @classmethod
+    def _rel(cls, v: Any) -> Any:
+        return _relative(v)
+
+    @field_validator("added_mass", "damping", "mass")
+    @classmethod
+    def _factor(cls, v: Distribution | None) -> Distribution | None:
+        if v is not None:
+            lo, _ = v.bounds()
+            if lo <= -1.0:
+                raise ValueError(f"a relative deviation must stay above -1 (-100 %), got a lower bound of {lo}")
+        return v
+
+    @field_validator("current_speed")
+    @classmethod
+    def _speed(cls, v: Distribution | None) -> Distribution | None:
+        if v is not None and v.bounds()[0] < 0:
+            raise ValueError("current speed must be >= 0 (use current_direction_deg for the direction)")
+        return v
+
+
+class MetricsConfig(_Strict):
+    """``[metrics]``: success criteria and the evaluation window.
+
+    A run *succeeds* when it finishes, its position error settles inside ``settling_band``
+    (m) and the RMS position error after ``window_start`` (s) is below ``max_rms_error`` (m).
+    """
+
+    settling_band: float = Field(default=0.1, gt=0)
+    max_rms_error: float = Field(default=0.1, gt=0)
+    window_start: float | None = Field(default=None, ge=0)
+    percentiles: list[float] = [5.0, 50.0, 95.0]
+
+    @field_validator("percentiles")
+    @classmethod
+    def _pct(cls, v: list[float]) -> list[float]:
+        if not v or any(not (0 <= q <= 100) for q in v):
+            raise ValueError("percentiles must be a non-empty list of numbers in [0, 100]")
+        return v
+
+
+class StudyConfig(_Strict):
+    """A whole Monte Carlo study."""
+
+    study: StudyInfo
+    vehicle: VehicleRef = VehicleRef()
+    simulation: SimulationConfig
+    controller: ControllerConfig = ControllerConfig()
+    reference: ReferenceConfig = ReferenceConfig()
+    initial: InitialConfig = InitialConfig()
+    uncertainty: UncertaintyConfig = UncertaintyConfig()
+    metrics: MetricsConfig = MetricsConfig()
+
+    @model_validator(mode="after")
+    def _window(self) -> StudyConfig:
+        ws = self.metrics.window_start
+        if ws is not None and ws >= self.simulation.t_final:
+            raise ValueError(f"metrics.window_start = {ws} s is not before simulation.t_final")
+        return self
+
+    @property
+    def window_start(self) -> float:
+        """Start of the evaluation window (s): ``metrics.window_start`` or half the run."""
+        ws = self.metrics.window_start
+        return 0.5 * self.simulation.t_final if ws is None else ws
+
+    def fingerprint(self) -> str:
+        """A hash of everything that determines the results (not the chunking)."""
+        data = self.model_dump(mode="json")
+        data["study"].pop("chunk_runs", None)
+        data["study"].pop("description", None)
+        text = json.dumps(data, sort_keys=True)
+        return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+    def with_runs(self, runs: int) -> StudyConfig:
+        """A copy with another number of runs (the first runs stay the same)."""
+        return self.model_copy(update={"study": self.study.model_copy(update={"runs": int(runs)})})
+
+
+def list_studies() -> list[str]:
+    """Names of the study files shipped with auvkit."""
+    return sorted(p.name[:-5] for p in resources.files(_DATA).iterdir() if p.name.endswith(".toml"))
+
+
+def parse_study(data: dict[str, Any], source: str = "<study>") -> StudyConfig:
+    """Validate a study mapping; one-line :class:`ConfigError` naming the field on failure."""
+    try:
+        return StudyConfig.model_validate(data)
+    except ValidationError as exc:
+        raise ConfigError(format_validation_error(exc, source)) from None
+
+
+def load_study(name_or_path: str | Path) -> StudyConfig:
+    """Read and validate a study file (a path, or the name of a shipped study)."""
+    text_name = str(name_or_path)
+    path = Path(name_or_path)
+    if not path.exists() and text_name in list_studies():
+        source = f"{text_name}.toml"
+        text = resources.files(_DATA).joinpath(source).read_text(encoding="utf-8")
+    else:
+        source = text_name
+        if not path.exists():
+            raise ConfigError(f"{text_name}: no such study file (shipped: {', '.join(list_studies())})")
+        if path.is_dir():
+            raise ConfigError(f"{text_name}: is a directory, not a study file")
+        try:
+            text = path.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as exc:
+            raise ConfigError(f"{text_name}: cannot read: {exc}") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{source}: not valid TOML: {exc}") from None
+    return parse_study(data, source)

@@ -1,0 +1,392 @@
+"""Monte Carlo runs of a study: sampling each run, running a chunk in the batch core, metrics.
+
+Run ``i`` of a study with seed ``s`` draws everything random from
+``numpy.random.SeedSequence(s, spawn_key=(i,))`` (the ``i``-th child of
+``SeedSequence(s).spawn``), so a run's parameters, initial state and noise stream depend only
+on ``(s, i)``: the results are the same whatever the chunking and the number of workers.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from auvkit.core import layout as L
+from auvkit.errors import ConfigError
+from auvkit.model.kinematics import euler_to_quat
+from auvkit.model.vehicle import Vehicle
+from auvkit.sim.blocks import Controller, IdealActuator
+from auvkit.sim.simulator import Bounds
+from auvkit.sim.state import make_state
+from auvkit.studies.batch import run_batch
+from auvkit.studies.config import Distribution, StudyConfig
+
+__all__ = [
+    "DOF",
+    "ChunkResult",
+    "HoldReference",
+    "log_grid",
+    "RunSample",
+    "StudySetup",
+    "prepare",
+    "run_chunk",
+    "run_keys",
+    "sample_run",
+    "tracking_errors",
+]
+
+DOF = ("surge", "sway", "heave", "roll", "pitch", "yaw")
+
+
+# ---- references ----------------------------------------------------------------------------
+@dataclass(frozen=True)
+class HoldReference:
+    """A constant pose: NED position (m) and unit quaternion (scalar first)."""
+
+    position: np.ndarray
+    quaternion: np.ndarray
+
+    def pose(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """((m, 3) positions (m), (m, 4) quaternions) at times ``t`` (s)."""
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        return np.tile(self.position, (t.shape[0], 1)), np.tile(self.quaternion, (t.shape[0], 1))
+
+
+def _reference(cfg: StudyConfig) -> HoldReference:
+    r = cfg.reference
+    q = euler_to_quat(*np.radians(r.attitude_deg))
+    return HoldReference(np.asarray(r.position, dtype=float), np.asarray(q, dtype=float))
+
+
+def _controller(cfg: StudyConfig, nominal: Vehicle, ref: HoldReference) -> Controller:
+    from auvkit.control.pd import PoseHoldPD
+
+    c = cfg.controller
+    return PoseHoldPD(
+        kp=np.asarray(c.kp), kd=np.asarray(c.kd), position=ref.position, quaternion=ref.quaternion,
+        vehicle=nominal if c.restoring_compensation else None,
+    )
+
+
+# ---- set-up and sampling -------------------------------------------------------------------
+@dataclass
+class StudySetup:
+    """What every run of a study shares: the nominal vehicle, the controller, the reference."""
+
+    cfg: StudyConfig
+    vehicle: Vehicle
+    controller: Controller
+    reference: HoldReference
+    bounds: Bounds
+
+
+def prepare(cfg: StudyConfig, vehicle: Vehicle | None = None) -> StudySetup:
+    """Load the study's vehicle (unless given) and build its controller and reference."""
+    if vehicle is None:
+        from auvkit.model.loader import load_vehicle
+
+        vehicle = load_vehicle(cfg.vehicle.file)
+    vehicle = vehicle.with_options(added_coriolis=cfg.vehicle.added_coriolis, restoring=cfg.vehicle.restoring)
+    ref = _reference(cfg)
+    ctrl = _controller(cfg, vehicle, ref)
+    if ctrl.compiled_spec() is None:
+        raise ConfigError(f"controller.type = {cfg.controller.type!r} has no compiled twin; studies need one")
+    return StudySetup(cfg, vehicle, ctrl, ref, Bounds.for_vehicle(vehicle))
+
+
+def run_keys(seed: int, indices: np.ndarray | list[int]) -> np.ndarray:
+    """The 64-bit noise-stream keys of runs ``indices`` of a study with ``seed``."""
+    return np.array(
+        [np.random.SeedSequence(seed, spawn_key=(int(i),)).generate_state(1, np.uint64)[0] for i in indices],
+        dtype=np.uint64,
+    )
+
+
+def _draw(rng: np.random.Generator, d: Distribution | None, size: int, default: float) -> np.ndarray:
+    """``size`` samples of ``d`` (``default`` when it is None); always consumes the same stream."""
+    u = rng.random(size)
+    n = rng.standard_normal(size)
+    if d is None:
+        return np.full(size, default)
+    if d.dist == "uniform":
+        return d.low + (d.high - d.low) * u
+    if d.dist == "normal":
+        return d.mean + d.std * n
+    return np.full(size, d.value)
+
+
+@dataclass(frozen=True)
+class RunSample:
+    """The random draws of one run (SI; factors are multipliers of the nominal values)."""
+
+    index: int
+    added_mass: np.ndarray  # (6,) factors
+    damping: np.ndarray  # (6,) factors
+    mass: float  # factor
+    current: np.ndarray  # (3,) NED m/s
+    current_speed: float  # m/s
+    current_direction_deg: float  # deg
+    position_offset: np.ndarray  # (3,) m
+    attitude_offset_deg: np.ndarray  # (3,) deg
+    key: np.uint64
+
+    def columns(self) -> dict[str, float]:
+        """The draws as flat table columns."""
+        out: dict[str, float] = {}
+        for i, d in enumerate(DOF):
+            out[f"added_mass_{d}"] = float(self.added_mass[i])
+        for i, d in enumerate(DOF):
+            out[f"damping_{d}"] = float(self.damping[i])
+        out["mass_factor"] = float(self.mass)
+        out["current_speed"] = float(self.current_speed)
+        out["current_direction_deg"] = float(self.current_direction_deg)
+        for i, a in enumerate("xyz"):
+            out[f"offset_{a}"] = float(self.position_offset[i])
+        for i, a in enumerate(("roll", "pitch", "yaw")):
+            out[f"offset_{a}_deg"] = float(self.attitude_offset_deg[i])
+        return out
+
+
+def sample_run(cfg: StudyConfig, index: int) -> RunSample:
+    """The draws of run ``index``: a function of ``(cfg.study.seed, index)`` only."""
+    ss = np.random.SeedSequence(cfg.study.seed, spawn_key=(int(index),))
+    key = ss.generate_state(1, np.uint64)[0]
+    rng = np.random.default_rng(ss)
+    u = cfg.uncertainty
+    n_dof = 6 if u.per_dof else 1
+    am = 1.0 + _draw(rng, u.added_mass, n_dof, 0.0)
+    dp = 1.0 + _draw(rng, u.damping, n_dof, 0.0)
+    ms = 1.0 + float(_draw(rng, u.mass, 1, 0.0)[0])
+    speed = float(_draw(rng, u.current_speed, 1, 0.0)[0])
+    direction = float(_draw(rng, u.current_direction_deg, 1, 0.0)[0])
+    pos_off = _draw(rng, u.initial_position, 3, 0.0)
+    att_off = _draw(rng, u.initial_attitude_deg, 3, 0.0)
+    if speed < 0:
+        raise ConfigError(f"run {index}: sampled a negative current speed {speed:.4g} m/s")
+    a = math.radians(direction)
+    current = np.array([speed * math.cos(a), speed * math.sin(a), 0.0])
+    return RunSample(
+        index=int(index),
+        added_mass=np.broadcast_to(am, 6).copy(),
+        damping=np.broadcast_to(dp, 6).copy(),
+        mass=ms,
+        current=current,
+        current_speed=speed,
+        current_direction_deg=direction,
+        position_offset=pos_off,
+        attitude_offset_deg=att_off,
+        key=key,
+    )
+
+
+def _initial_state(setup: StudySetup, s: RunSample) -> np.ndarray:
+    ini = setup.cfg.initial
+    x0 = make_state(np.asarray(ini.position) + s.position_offset,
+                    np.radians(np.asarray(ini.attitude_deg) + s.attitude_offset_deg), ini.velocity)
+    return np.concatenate([x0, setup.controller.initial_state()])
+
+
+def _plant(setup: StudySetup, s: RunSample) -> np.ndarray:
+    if np.any(s.added_mass <= 0) or np.any(s.damping < 0) or s.mass <= 0:
+        raise ConfigError(f"run {s.index}: sampled a non-physical factor (added mass, damping or mass <= 0)")
+    v = setup.vehicle.scaled(mass=s.mass, added_mass=s.added_mass, linear_damping=s.damping,
+                             quadratic_damping=s.damping)
+    if np.min(np.linalg.eigvalsh(v.mass_matrix())) <= 0:
+        raise ConfigError(f"run {s.index}: the sampled mass matrix is not positive definite")
+    return v.params(current=s.current)
+
+
+def _noise(cfg: StudyConfig) -> np.ndarray:
+    n = cfg.uncertainty.sensor_noise
+    return np.array([n.position, math.radians(n.attitude_deg), n.velocity, math.radians(n.rate_deg)])
+
+
+# ---- metrics -------------------------------------------------------------------------------
+def tracking_errors(
+    pos: np.ndarray, quat: np.ndarray, ref_pos: np.ndarray, ref_quat: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Position error norm (m) and attitude error angle (deg) between state and reference rows."""
+    e_pos = np.linalg.norm(pos - ref_pos, axis=-1)
+    dot = np.abs(np.sum(quat * ref_quat, axis=-1))
+    e_att = np.degrees(2.0 * np.arccos(np.clip(dot, 0.0, 1.0)))
+    return e_pos, e_att
+
+
+def _settling_time(t: np.ndarray, e: np.ndarray, band: float) -> float:
+    """First logged time after which ``e`` stays within ``band`` (NaN if it never does)."""
+    outside = np.nonzero(e > band)[0]
+    if outside.size == 0:
+        return float(t[0])
+    last = int(outside[-1])
+    return float(t[last + 1]) if last + 1 < t.shape[0] else math.nan
+
+
+_METRIC_NAMES = (
+    "rms_position_error", "max_position_error", "final_position_error", "rms_attitude_error_deg",
+    "settling_time", "peak_force", "peak_torque", "mean_force", "t_end",
+)
+
+
+def _metrics(setup: StudySetup, t: np.ndarray, z: np.ndarray, tau: np.ndarray, finished: bool) -> dict[str, float]:
+    cfg = setup.cfg
+    rp, rq = setup.reference.pose(t)
+    e_pos, e_att = tracking_errors(z[:, L.POS : L.POS + 3], z[:, L.QUAT : L.QUAT + 4], rp, rq)
+    win = t >= cfg.window_start
+    if not win.any():
+        win = np.zeros_like(win)
+        win[-1] = True
+    settle = _settling_time(t, e_pos, cfg.metrics.settling_band) if finished else math.nan
+    return {
+        "rms_position_error": float(np.sqrt(np.mean(e_pos[win] ** 2))),
+        "max_position_error": float(np.max(e_pos[win])),
+        "final_position_error": float(e_pos[-1]),
+        "rms_attitude_error_deg": float(np.sqrt(np.mean(e_att[win] ** 2))),
+        "settling_time": settle,
+        "peak_force": float(np.max(np.linalg.norm(tau[:, :3], axis=1))),
+        "peak_torque": float(np.max(np.linalg.norm(tau[:, 3:], axis=1))),
+        "mean_force": float(np.mean(np.linalg.norm(tau[:, :3], axis=1))),
+        "t_end": float(t[-1]),
+    }
+
+
+def log_grid(cfg: StudyConfig) -> np.ndarray:
+    """The logged times (s) of every run of a study (as :func:`auvkit.studies.batch.run_batch` logs them)."""
+    sim = cfg.simulation
+    n_steps, stride = sim.n_steps, sim.stride
+    m = n_steps // stride + 1 + (1 if n_steps % stride else 0)
+    return sim.dt * np.minimum(np.arange(m) * stride, n_steps)
+
+
+# ---- one chunk ----------------------------------------------------------------------------
+@dataclass
+class ChunkResult:
+    """Runs ``start .. stop - 1`` of a study: a per-run table and the logged tracks.
+
+    ``columns`` maps column names to lists (one entry per run); ``t`` is the log grid (s),
+    ``error`` the position error norm (m) and ``position`` the NED position (m) of each run
+    on it (NaN after a run stopped).
+    """
+
+    start: int
+    stop: int
+    columns: dict[str, list[Any]]
+    t: np.ndarray
+    error: np.ndarray  # (n, m) float32
+    position: np.ndarray  # (n, m, 3) float32
+    meta: dict[str, Any] = field(default_factory=dict)
+
+
+def _empty_row(index: int) -> dict[str, Any]:
+    row: dict[str, Any] = {"run": index, "status": "error", "message": "", "success": False}
+    row.update({k: math.nan for k in _METRIC_NAMES})
+    return row
+
+
+def run_chunk(cfg: StudyConfig, start: int, stop: int, *, parallel: bool = True,
+              vehicle: Vehicle | None = None) -> ChunkResult:
+    """Run runs ``start .. stop - 1`` of ``cfg`` in one batch; a failed run becomes a row with its error.
+
+    Parameters
+    ----------
+    cfg : StudyConfig
+        The study.
+    start, stop : int
+        Run indices (``0 <= start < stop <= cfg.study.runs``).
+    parallel : bool
+        Spread the batch over the cores (False: this thread only, without the GIL).
+    vehicle : Vehicle, optional
+        The nominal vehicle (loaded from ``cfg.vehicle.file`` when omitted).
+    """
+    if not (0 <= start < stop <= cfg.study.runs):
+        raise ConfigError(f"chunk {start}..{stop} is outside the study's {cfg.study.runs} runs")
+    setup = prepare(cfg, vehicle)
+    sim = cfg.simulation
+    rows: list[dict[str, Any]] = []
+    ok_idx: list[int] = []
+    z0s: list[np.ndarray] = []
+    ps: list[np.ndarray] = []
+    keys: list[np.uint64] = []
+    for i in range(start, stop):
+        row = _empty_row(i)
+        try:
+            s = sample_run(cfg, i)
+            row.update(s.columns())
+            z0s.append(_initial_state(setup, s))
+            ps.append(_plant(setup, s))
+            keys.append(s.key)
+            ok_idx.append(i - start)
+        except Exception as exc:  # a bad run is recorded, never lost
+            row["message"] = f"{type(exc).__name__}: {exc}"
+        rows.append(row)
+    n_steps = sim.n_steps
+    stride = sim.stride
+    t = log_grid(cfg)
+    m = t.shape[0]
+    n = stop - start
+    err = np.full((n, m), np.nan, dtype=np.float32)
+    pos = np.full((n, m, 3), np.nan, dtype=np.float32)
+    if ok_idx:
+        cs = setup.controller.compiled_spec()
+        act = IdealActuator()
+        aspec = act.compiled_spec()
+        assert cs is not None and aspec is not None
+        noise = _noise(cfg)
+        b = run_batch(
+            np.array(z0s), np.array(ps), cs.kind, cs.params, aspec.kind, aspec.params,
+            dt=sim.dt, n_steps=n_steps, n_forces=len(act.force_names),
+            n_signals=len(setup.controller.signal_names), sampled=sim.sampled,
+            max_speed=setup.bounds.max_speed, max_rate=setup.bounds.max_rate,
+            noise=noise if np.any(noise > 0) else None, keys=np.array(keys, dtype=np.uint64),
+            stride=stride, parallel=parallel,
+        )
+        for j, local in enumerate(ok_idx):
+            row = rows[local]
+            nr = b.n_rows(j)
+            finished = bool(b.ok[j])
+            tj = b.t[:nr]
+            zj = b.z[j, :nr]
+            if not finished:
+                # the last row is the bad state: metrics on the valid rows before it
+                t_bad = float(tj[-1])
+                row["status"] = "diverged"
+                row["message"] = _divergence_message(zj[-1], t_bad, setup.bounds)
+                nr = max(nr - 1, 1)
+                tj = tj[:nr]
+                zj = zj[:nr]
+            else:
+                row["status"] = "ok"
+            row.update(_metrics(setup, tj, zj, b.tau[j, :nr], finished))
+            row["success"] = bool(
+                finished and math.isfinite(row["settling_time"])
+                and row["rms_position_error"] <= cfg.metrics.max_rms_error
+            )
+            rp, rq = setup.reference.pose(tj)
+            e_pos, _ = tracking_errors(zj[:, 0:3], zj[:, 3:7], rp, rq)
+            err[local, :nr] = e_pos
+            pos[local, :nr] = zj[:, 0:3]
+    cols: dict[str, list[Any]] = {}
+    for row in rows:
+        for k, v in row.items():
+            cols.setdefault(k, []).append(v)
+    return ChunkResult(start, stop, cols, t, err, pos)
+
+
+_NAMES = ("x", "y", "z", "q0", "q1", "q2", "q3", "u", "v", "w", "p", "q", "r")
+
+
+def _divergence_message(z: np.ndarray, t: float, bounds: Bounds) -> str:
+    x = z[: L.N_STATE]
+    bad = [i for i in range(L.N_STATE) if not np.isfinite(x[i])]
+    if bad:
+        return f"diverged at t = {t:.6g} s: non-finite state ({', '.join(_NAMES[i] for i in bad[:4])})"
+    nu = x[L.NU :]
+    i = int(np.argmax(np.abs(nu[:3])))
+    j = int(np.argmax(np.abs(nu[3:])))
+    if abs(nu[i]) > bounds.max_speed:
+        return f"diverged at t = {t:.6g} s: {_NAMES[7 + i]} = {nu[i]:.4g} m/s exceeds {bounds.max_speed:g} m/s"
+    if abs(nu[3 + j]) > bounds.max_rate:
+        return f"diverged at t = {t:.6g} s: {_NAMES[10 + j]} = {nu[3 + j]:.4g} rad/s exceeds {bounds.max_rate:g} rad/s"
+    return f"diverged at t = {t:.6g} s: the commanded wrench became non-finite"

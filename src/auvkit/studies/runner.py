@@ -1,0 +1,380 @@
+"""Running a study: chunks on this machine or on a dask.distributed cluster, resumable.
+
+The study's output folder holds
+
+* ``study.json``: the validated study and its fingerprint (a rerun into the same folder must
+  be the same study);
+* ``chunks/runs-AAAAAAAA-BBBBBBBB.parquet`` (per-run table of runs A..B-1) and the matching
+  ``tracks-...npz`` (logged position error and position of each run), each written atomically
+  as soon as its chunk finishes; a rerun computes only the runs no chunk file covers, so an
+  interrupted study resumes from what it has written;
+* ``runs.parquet`` (every run, one row each), ``stats.json`` and ``stats.csv`` (aggregate
+  statistics) and ``figures/*.png`` when the study is complete.
+
+A chunk is a batch of ``study.chunk_runs`` runs, so 100,000 runs are 1,000 tasks, not
+100,000. A run that fails (diverges, or its set-up raises) is a row with its status and
+message; a chunk that fails as a whole (a worker died) becomes rows with status ``"error"``
+and ``chunk_error = true``, which ``retry_failed`` runs again.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import math
+import re
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from auvkit.errors import ConfigError
+from auvkit.io.atomic import write_text, write_with
+from auvkit.model.vehicle import Vehicle
+from auvkit.studies.config import StudyConfig
+from auvkit.studies.montecarlo import ChunkResult, log_grid, run_chunk
+
+__all__ = ["StudyOutcome", "aggregate", "plan_chunks", "run_study"]
+
+#: progress callback: (runs done, runs in total, short description)
+StudyProgress = Callable[[int, int, str], None]
+
+_CHUNK_RE = re.compile(r"^runs-(\d{8})-(\d{8})\.parquet$")
+
+#: metrics summarised in the aggregate statistics, with their units
+STAT_METRICS = {
+    "rms_position_error": "m",
+    "max_position_error": "m",
+    "final_position_error": "m",
+    "rms_attitude_error_deg": "deg",
+    "settling_time": "s",
+    "peak_force": "N",
+    "peak_torque": "N m",
+}
+
+
+@dataclass
+class StudyOutcome:
+    """What :func:`run_study` did and produced."""
+
+    out_dir: Path
+    runs: int
+    computed_runs: int  # runs computed in this call (the rest came from chunk files)
+    computed_chunks: int
+    stats: dict[str, Any]
+    table: Path
+    figures: dict[str, Path] = field(default_factory=dict)
+
+
+# ---- chunk files ---------------------------------------------------------------------------
+def _chunk_name(start: int, stop: int) -> str:
+    return f"runs-{start:08d}-{stop:08d}.parquet"
+
+
+def _existing_chunks(chunk_dir: Path) -> list[tuple[int, int, Path]]:
+    out = []
+    if chunk_dir.is_dir():
+        for p in sorted(chunk_dir.iterdir()):
+            m = _CHUNK_RE.match(p.name)
+            if m:
+                out.append((int(m.group(1)), int(m.group(2)), p))
+    return out
+
+
+def plan_chunks(runs: int, chunk_runs: int, done: list[tuple[int, int]] = ()) -> list[tuple[int, int]]:  # type: ignore[assignment]
+    """Ranges ``(start, stop)`` of at most ``chunk_runs`` runs covering the runs not in ``done``."""
+    covered = np.zeros(runs, dtype=bool)
+    for a, b in done:
+        covered[max(a, 0) : min(b, runs)] = True
+    out = []
+    i = 0
+    while i < runs:
+        if covered[i]:
+            i += 1
+            continue
+        j = i
+        while j < runs and not covered[j] and j - i < chunk_runs:
+            j += 1
+        out.append((i, j))
+        i = j
+    return out
+
+
+def _write_chunk(chunk_dir: Path, res: ChunkResult) -> Path:
+    import pandas as pd
+
+    stem = f"{res.start:08d}-{res.stop:08d}"
+    tracks = chunk_dir / f"tracks-{stem}.npz"
+
+    def _npz(tmp: Path) -> None:
+        with open(tmp, "wb") as fh:
+            np.savez(fh, t=res.t, error=res.error, position=res.position)
+
+    write_with(tracks, _npz)
+    df = pd.DataFrame(res.columns)
+    df["chunk_error"] = bool(res.meta.get("chunk_error", False))
+    target = chunk_dir / _chunk_name(res.start, res.stop)
+    # the table last: it marks the chunk complete
+    write_with(target, lambda tmp: df.to_parquet(tmp, index=False))
+    return target
+
+
+def _failed_chunk(cfg: StudyConfig, start: int, stop: int, exc: BaseException) -> ChunkResult:
+    n = stop - start
+    t = log_grid(cfg)
+    m = t.shape[0]
+    cols: dict[str, list[Any]] = {
+        "run": list(range(start, stop)),
+        "status": ["error"] * n,
+        "message": [f"chunk failed: {type(exc).__name__}: {exc}"] * n,
+        "success": [False] * n,
+    }
+    return ChunkResult(start, stop, cols, t, np.full((n, m), np.nan, np.float32),
+                       np.full((n, m, 3), np.nan, np.float32), meta={"chunk_error": True})
+
+
+def _task(cfg: StudyConfig, start: int, stop: int, vehicle: Vehicle | None) -> ChunkResult:
+    """One chunk on a dask worker: single-threaded kernel (the workers are the parallelism)."""
+    return run_chunk(cfg, start, stop, parallel=False, vehicle=vehicle)
+
+
+# ---- the study folder --------------------------------------------------------------------
+def _check_folder(cfg: StudyConfig, out_dir: Path, overwrite: bool) -> None:
+    import shutil
+
+    manifest = out_dir / "study.json"
+    if manifest.exists():
+        try:
+            old = json.loads(manifest.read_text(encoding="utf-8"))
+        except (OSError, ValueError) as exc:
+            raise ConfigError(f"{manifest}: unreadable study manifest ({exc}); use a new folder") from None
+        if old.get("fingerprint") != cfg.fingerprint() or int(old.get("runs", -1)) > cfg.study.runs:
+            if not overwrite:
+                raise ConfigError(
+                    f"{out_dir}: holds the results of a different study ({old.get('name', '?')}, "
+                    f"{old.get('runs', '?')} runs); use another folder or --overwrite"
+                )
+            shutil.rmtree(out_dir / "chunks", ignore_errors=True)
+    elif out_dir.exists() and any(out_dir.iterdir()) and not overwrite:
+        raise ConfigError(f"{out_dir}: exists and is not a study folder; use another folder or --overwrite")
+    out_dir.mkdir(parents=True, exist_ok=True)
+    write_text(manifest, json.dumps({
+        "name": cfg.study.name, "runs": cfg.study.runs, "seed": cfg.study.seed,
+        "fingerprint": cfg.fingerprint(), "study": cfg.model_dump(mode="json"),
+    }, indent=2) + "\n")
+
+
+@contextlib.contextmanager
+def _numba_threads(n: int | None) -> Iterator[None]:
+    import numba
+
+    if n is None:
+        yield
+        return
+    old = numba.get_num_threads()
+    numba.set_num_threads(max(1, min(int(n), numba.config.NUMBA_NUM_THREADS)))
+    try:
+        yield
+    finally:
+        numba.set_num_threads(old)
+
+
+def run_study(
+    cfg: StudyConfig,
+    out_dir: str | Path,
+    *,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    client: Any = None,
+    progress: StudyProgress | None = None,
+    retry_failed: bool = False,
+    overwrite: bool = False,
+    figures: bool = True,
+    vehicle: Vehicle | None = None,
+) -> StudyOutcome:
+    """Run (or resume) the study ``cfg`` into ``out_dir``.
+
+    Parameters
+    ----------
+    cfg : StudyConfig
+        The validated study (:func:`auvkit.studies.load_study`).
+    out_dir : path
+        The study folder (created; a rerun resumes).
+    workers : int, optional
+        Local runs: threads of the compiled batch (all cores by default).
+    scheduler : str, optional
+        Address of an existing dask.distributed scheduler (``tcp://HOST:PORT``); each chunk is
+        one task, computed single-threaded on a worker and written here.
+    client : distributed.Client, optional
+        An already connected client (instead of ``scheduler``).
+    progress : callable, optional
+        ``progress(done_runs, total_runs, description)`` after each chunk.
+    retry_failed : bool
+        Run again the chunks that failed as a whole (``chunk_error``).
+    overwrite : bool
+        Replace the results of a different study in ``out_dir``.
+    figures : bool
+        Draw the figures when the study is complete.
+    vehicle : Vehicle, optional
+        The nominal vehicle (by default loaded from ``cfg.vehicle.file``).
+    """
+    from auvkit.studies.montecarlo import prepare
+
+    out_dir = Path(out_dir)
+    if workers is not None and workers < 1:
+        raise ConfigError(f"workers must be >= 1, got {workers}")
+    if vehicle is None:
+        vehicle = prepare(cfg).vehicle  # fail fast on a bad vehicle, before any folder is touched
+    _check_folder(cfg, out_dir, overwrite)
+    chunk_dir = out_dir / "chunks"
+    chunk_dir.mkdir(exist_ok=True)
+    existing = _existing_chunks(chunk_dir)
+    if retry_failed:
+        import pandas as pd
+
+        for a, b, p in list(existing):
+            if bool(pd.read_parquet(p, columns=["chunk_error"])["chunk_error"].any()):
+                p.unlink()
+                existing.remove((a, b, p))
+    plan = plan_chunks(cfg.study.runs, cfg.study.chunk_runs, [(a, b) for a, b, _ in existing])
+    total = cfg.study.runs
+    done = total - sum(b - a for a, b in plan)
+    if progress:
+        progress(done, total, "resumed" if done else "starting")
+    computed = 0
+    if plan:
+        if scheduler is not None or client is not None:
+            computed = _run_dask(cfg, plan, chunk_dir, scheduler, client, vehicle, progress, done, total)
+        else:
+            with _numba_threads(workers):
+                for a, b in plan:
+                    try:
+                        res = run_chunk(cfg, a, b, parallel=True, vehicle=vehicle)
+                    except Exception as exc:  # noqa: BLE001 - recorded, the study goes on
+                        res = _failed_chunk(cfg, a, b, exc)
+                    _write_chunk(chunk_dir, res)
+                    computed += b - a
+                    if progress:
+                        progress(done + computed, total, f"runs {a}-{b - 1}")
+    stats, table = aggregate(cfg, out_dir)
+    figs: dict[str, Path] = {}
+    if figures:
+        from auvkit.studies.figures import study_figures
+
+        figs = study_figures(cfg, out_dir)
+    return StudyOutcome(out_dir, total, computed, len(plan), stats, table, figs)
+
+
+def _run_dask(cfg, plan, chunk_dir, scheduler, client, vehicle, progress, done, total) -> int:  # type: ignore[no-untyped-def]
+    from distributed import Client, as_completed
+
+    own = None
+    if client is None:
+        try:
+            own = Client(scheduler, timeout="10s")
+        except (OSError, TimeoutError, ValueError) as exc:
+            raise ConfigError(f"--scheduler {scheduler}: cannot connect ({exc})") from None
+        client = own
+    computed = 0
+    try:
+        vfut = client.scatter(vehicle, broadcast=True)
+        futures = {}
+        for a, b in plan:
+            fut = client.submit(_task, cfg, a, b, vfut, pure=False, key=f"auvkit-{cfg.study.name}-{a}-{b}-"
+                                f"{cfg.fingerprint()}")
+            futures[fut] = (a, b)
+        for fut in as_completed(futures):
+            a, b = futures[fut]
+            try:
+                res = fut.result()
+            except Exception as exc:  # noqa: BLE001 - a lost worker: recorded, retried later
+                res = _failed_chunk(cfg, a, b, exc)
+            _write_chunk(chunk_dir, res)
+            computed += b - a
+            if progress:
+                progress(done + computed, total, f"runs {a}-{b - 1}")
+    finally:
+        if own is not None:
+            own.close()
+    return computed
+
+
+# ---- aggregation ---------------------------------------------------------------------------
+def _finite(a: np.ndarray) -> np.ndarray:
+    a = np.asarray(a, dtype=float)
+    return a[np.isfinite(a)]
+
+
+def aggregate(cfg: StudyConfig, out_dir: str | Path) -> tuple[dict[str, Any], Path]:
+    """Join the chunk tables into ``runs.parquet``; write ``stats.json`` and ``stats.csv``.
+
+    Statistics of a metric are over the runs that finished; the settling time's over the runs
+    that settled (their fraction is ``settled_rate``).
+    """
+    import pandas as pd
+
+    out_dir = Path(out_dir)
+    chunks = _existing_chunks(out_dir / "chunks")
+    if not chunks:
+        raise ConfigError(f"{out_dir}: no chunk files to aggregate")
+    df = pd.concat([pd.read_parquet(p) for _, _, p in chunks], ignore_index=True)
+    df = df.drop_duplicates("run", keep="last").sort_values("run").reset_index(drop=True)
+    df = df[df["run"] < cfg.study.runs]
+    table = out_dir / "runs.parquet"
+    write_with(table, lambda tmp: df.to_parquet(tmp, index=False))
+    n = int(len(df))
+    ok = df["status"] == "ok"
+    pct = cfg.metrics.percentiles
+    metrics: dict[str, Any] = {}
+    rows = []
+    for name, unit in STAT_METRICS.items():
+        vals = _finite(df.loc[ok, name].to_numpy()) if name in df else np.zeros(0)
+        entry: dict[str, Any] = {"unit": unit, "n": int(vals.size),
+                                 "mean": float(np.mean(vals)) if vals.size else math.nan}
+        for q in pct:
+            entry[f"p{q:g}"] = float(np.percentile(vals, q)) if vals.size else math.nan
+        metrics[name] = entry
+        rows.append({"metric": name, **entry})
+    settled = int(np.isfinite(df.loc[ok, "settling_time"].to_numpy(dtype=float)).sum()) if "settling_time" in df else 0
+    stats = {
+        "study": cfg.study.name,
+        "seed": cfg.study.seed,
+        "runs": n,
+        "finished": int(ok.sum()),
+        "diverged": int((df["status"] == "diverged").sum()),
+        "errors": int((df["status"] == "error").sum()),
+        "success_rate": float(df["success"].astype(bool).mean()) if n else math.nan,
+        "settled_rate": settled / n if n else math.nan,
+        "criteria": {"settling_band_m": cfg.metrics.settling_band, "max_rms_error_m": cfg.metrics.max_rms_error,
+                     "window_start_s": cfg.window_start},
+        "metrics": metrics,
+    }
+    write_text(out_dir / "stats.json", json.dumps(stats, indent=2, allow_nan=True) + "\n")
+    csv = pd.DataFrame(rows).to_csv(index=False)
+    write_text(out_dir / "stats.csv", csv)
+    return stats, table
+
+
+def load_tracks(out_dir: str | Path, max_runs: int | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(t (m,), error (n, m), position (n, m, 3)) of the study's runs in run order (NaN where none)."""
+    out_dir = Path(out_dir)
+    t: np.ndarray | None = None
+    errs: list[np.ndarray] = []
+    poss: list[np.ndarray] = []
+    for a, b, _ in _existing_chunks(out_dir / "chunks"):
+        path = out_dir / "chunks" / f"tracks-{a:08d}-{b:08d}.npz"
+        if not path.exists():
+            continue
+        with np.load(path) as d:
+            t = d["t"] if t is None else t
+            errs.append(d["error"])
+            poss.append(d["position"])
+        if max_runs is not None and sum(e.shape[0] for e in errs) >= max_runs:
+            break
+    if t is None:
+        return np.zeros(0), np.zeros((0, 0)), np.zeros((0, 0, 3))
+    err = np.concatenate(errs)[:max_runs]
+    pos = np.concatenate(poss)[:max_runs]
+    return t, err, pos
