@@ -115,4 +115,5 @@ def check_cmd(path: Path = typer.Argument(..., help="vehicle TOML file to valida
     """Validate a vehicle file: exit 0 and say so, or one line naming the problem and exit 2."""
     cfg = load_vehicle_config(path)
     vehicle_from_config(cfg)
-    console.print(escape(f"{path}: ok ({cfg.name}, {len(cfg.thrusters)} thrusters)"), highlight=False)
+    ok = f"{path}: ok ({cfg.name}, {len(cfg.thrusters)} thrusters)"
+    console.print(escape(ok), highlight=False, soft_wrap=True)
