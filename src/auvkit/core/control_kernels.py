@@ -10,17 +10,20 @@ a new compiled controller adds its kind here.
 Kinds:
   0  CONSTANT  tau = cp[0:6]                                  (no states, no signals)
   1  PD        pose hold, quaternion attitude error, optional g(q) compensation
+  2  ADAPTIVE  adaptive trajectory tracking, paper eqs. 19-25 (:mod:`auvkit.core.adaptive_kernels`)
 """
 
 from __future__ import annotations
 
 from numba import njit
 
+from auvkit.core.adaptive_kernels import adaptive_derivative, adaptive_output, adaptive_signals
 from auvkit.core.dynamics import generalized_forces  # noqa: F401  (re-exported for kernels)
 from auvkit.core.kinematics import quat_error, quat_to_rot
 
 CONSTANT = 0
 PD = 1
+ADAPTIVE = 2
 
 # PD parameter layout
 PD_KP = 0  # 6 gains: position (N/m, body axes) and attitude (N m per unit quaternion vector)
@@ -76,6 +79,8 @@ def control_output(kind, t, z, cp, tau, s):  # pragma: no cover - compiled
             tau[i] = cp[i]
     elif kind == PD:
         _pd_output(z, cp, tau, s)
+    elif kind == ADAPTIVE:
+        adaptive_output(t, z, cp, tau)
     else:
         for i in range(6):
             tau[i] = float("nan")
@@ -84,6 +89,9 @@ def control_output(kind, t, z, cp, tau, s):  # pragma: no cover - compiled
 @njit(cache=True)
 def control_derivative(kind, t, z, cp, dxc, s):  # pragma: no cover - compiled
     """Rates of the controller states (none for CONSTANT and PD)."""
+    if kind == ADAPTIVE:
+        adaptive_derivative(t, z, cp, dxc)
+        return
     for i in range(dxc.shape[0]):
         dxc[i] = 0.0
 
@@ -91,5 +99,8 @@ def control_derivative(kind, t, z, cp, dxc, s):  # pragma: no cover - compiled
 @njit(cache=True)
 def control_signals(kind, t, z, cp, out, s):  # pragma: no cover - compiled
     """Logged signals of controller ``kind`` into ``out``."""
+    if kind == ADAPTIVE:
+        adaptive_signals(t, z, cp, out)
+        return
     for i in range(out.shape[0]):
         out[i] = 0.0

@@ -1,0 +1,423 @@
+"""Compiled adaptive trajectory-tracking controller (paper eqs. 19-25, corrected; Slotine & Li 1987).
+
+The controller's flat parameters ``cp`` hold a header, the gains, the regressor's terms, the
+reference trajectory (:mod:`auvkit.core.trajectory_kernels`) and a workspace the kernels
+write into (so that nothing is allocated in the loop; one ``cp`` per run). The controller
+states are the parameter estimates theta_hat (when adapting).
+
+Equations (one sign convention: every error is actual minus desired; see docs/control.md):
+
+  y~   = [R^T (p - p_d); eps~],  q~ = conj(q_d) * q, eps~ its vector part     (eq. 19)
+  nu~  = nu - nu_d,  nu_d = [R^T p_d'; R~^T omega_d]                          (eq. 20, sign flipped)
+  s    = nu~ + Lambda y~ = nu - nu_r,  nu_r = nu_d - Lambda y~                 (eq. 21)
+  tau  = Phi theta_hat - K_D s                                                 (eq. 23)
+  theta_hat' = -Gamma (Phi^T s + sigma (theta_hat - theta_0))                  (eq. 25, + sigma-mod.)
+
+with a box projection of theta_hat and an optional dead zone on |s|. The regressor Phi is
+built term by term from the model M nu' + C(nu) nu + D(nu) nu + g(q) (eq. 4):
+
+  mode REFERENCE (Slotine-Li):  Phi theta = M nu_r' + C(nu) nu_r + D(nu) nu_r + g(q)
+  mode DESIRED   (paper eq. 43): Phi theta = M nu_d' + C(nu_d) nu_d + D(nu_d) nu_d + g(q_d)
+                                 (nu_d, nu_d' in the desired body frame)
+
+Term kinds (a column of Phi each, over the 6 DOFs; rows of uncontrolled DOFs are dropped):
+  0 MASS      M[i, j] = M[j, i]:  E a + c C_E(v) b   (E the symmetric unit matrix at (i, j),
+              C_E Fossen's C of eq. 6.43 for mass matrix E, c the term's Coriolis flag)
+  1 DLIN      D_l[i, j]:  e_i b_j
+  2 DQUAD     D_q[i, j]:  e_i |v_j| b_j
+  3 BUOY      W - B (N):  -[k; 0],  k = R^T e_z (body z-axis direction of gravity)
+  4 RMOM      (W r_G - B r_B)[i] (N m):  -[0; e_i x k]
+where (a, v, b) = (nu_r', nu, nu_r) in REFERENCE mode and (nu_d', nu_d, nu_d) in DESIRED mode.
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from auvkit.core import trajectory_kernels as tk
+from auvkit.core.kinematics import quat_error, quat_to_rot
+
+# header
+H_NDOF = 0
+H_NPAR = 1
+H_MODE = 2  # 0 DESIRED, 1 REFERENCE
+H_ADAPT = 3  # 1.0: theta_hat are controller states
+H_PROJ = 4  # 1.0: box projection
+H_DEADZONE = 5  # dead zone on |s| (no adaptation below it)
+H_SIGMA = 6  # sigma-modification gain (1/s... per unit of Gamma)
+H_SAT = 7  # 1.0: saturate |tau_i| <= TAUMAX_i
+H_REF = 8  # offset of the trajectory data
+H_WORK = 9  # offset of the workspace
+H_NZ = 10  # length of z = [x, theta_hat]
+H_DOFS = 12  # 6 slots: controlled DOF indices (the first NDOF are used)
+H_LAM = 18  # Lambda, 6 (by DOF)
+H_KD = 24  # K_D, 6 (by DOF)
+H_TAUMAX = 30  # 6 (by DOF)
+H_MLYAP = 36  # 6x6 mass matrix used in V (the plant's true M when known)
+H_TERMS = 72
+TW = 9  # per term: kind, i, j, coriolis, gamma, lo, hi, theta_0, theta_true
+T_KIND = 0
+T_I = 1
+T_J = 2
+T_COR = 3
+T_GAMMA = 4
+T_LO = 5
+T_HI = 6
+T_THETA0 = 7
+T_TRUE = 8
+
+DESIRED = 0
+REFERENCE = 1
+
+MASS = 0
+DLIN = 1
+DQUAD = 2
+BUOY = 3
+RMOM = 4
+
+# workspace (relative to cp[H_WORK])
+W_R = 0  # R (9)
+W_REF = 9  # trajectory output (19)
+W_QE = 28  # q~ (4)
+W_Y = 32  # y~ (6)
+W_NUD = 38  # nu_d, actual body frame (6)
+W_NUDD = 44  # its rate (6)
+W_NUR = 50  # nu_r (6)
+W_NURD = 56  # nu_r' (6)
+W_S = 62  # s (6)
+W_DNU = 68  # nu_d, desired body frame (6)
+W_DNUD = 74  # nu_d', desired body frame (6)
+W_K = 80  # k (3)
+W_COL = 83  # one regressor column (6)
+W_RD = 89  # R_d (9)
+W_TAU = 98  # Phi theta_hat - K_D s before saturation (6)
+W_T = 104  # time of the cached evaluation
+W_VALID = 105  # 1.0: the cache holds (W_T, W_Z)
+W_Z = 106  # copy of z (NZ), then Phi^T s (NPAR)
+N_WORK_FIXED = 106
+
+N_SIGNALS = 8  # V, V1, V2, position_error, attitude_error, velocity_error, angular_velocity_error, s_norm
+
+
+@njit(cache=True)
+def _prepare(t, z, cp, w):  # pragma: no cover - compiled
+    """Errors, nu_d, nu_r, nu_r', s (eqs. 19-21) into the workspace."""
+    R = cp[w + W_R : w + W_R + 9].reshape((3, 3))
+    quat_to_rot(z[3:7], R)
+    ro = w + W_REF
+    tk.traj_eval(cp, int(cp[H_REF]), t, cp, ro)
+    Rd = cp[w + W_RD : w + W_RD + 9].reshape((3, 3))
+    quat_to_rot(cp[ro + tk.O_Q : ro + tk.O_Q + 4], Rd)
+    quat_error(cp[ro + tk.O_Q : ro + tk.O_Q + 4], z[3:7], cp[w + W_QE : w + W_QE + 4])
+    w0 = z[10]
+    w1 = z[11]
+    w2 = z[12]
+    # desired body frame: nu_d = [R_d^T v_d; omega_d], nu_d' = [R_d^T a_d - omega_d x R_d^T v_d; omega_d']
+    wd0 = cp[ro + tk.O_W]
+    wd1 = cp[ro + tk.O_W + 1]
+    wd2 = cp[ro + tk.O_W + 2]
+    vb = cp[w + W_DNU : w + W_DNU + 3]
+    for i in range(3):
+        vb[i] = Rd[0, i] * cp[ro + tk.O_V] + Rd[1, i] * cp[ro + tk.O_V + 1] + Rd[2, i] * cp[ro + tk.O_V + 2]
+        ab = Rd[0, i] * cp[ro + tk.O_A] + Rd[1, i] * cp[ro + tk.O_A + 1] + Rd[2, i] * cp[ro + tk.O_A + 2]
+        cp[w + W_DNUD + i] = ab
+        cp[w + W_DNU + 3 + i] = cp[ro + tk.O_W + i]
+        cp[w + W_DNUD + 3 + i] = cp[ro + tk.O_WD + i]
+    cp[w + W_DNUD] -= wd1 * vb[2] - wd2 * vb[1]
+    cp[w + W_DNUD + 1] -= wd2 * vb[0] - wd0 * vb[2]
+    cp[w + W_DNUD + 2] -= wd0 * vb[1] - wd1 * vb[0]
+    # actual body frame: v_d^b = R^T v_d; omega_d^b = R^T R_d omega_d
+    wn0 = Rd[0, 0] * wd0 + Rd[0, 1] * wd1 + Rd[0, 2] * wd2
+    wn1 = Rd[1, 0] * wd0 + Rd[1, 1] * wd1 + Rd[1, 2] * wd2
+    wn2 = Rd[2, 0] * wd0 + Rd[2, 1] * wd1 + Rd[2, 2] * wd2
+    dd0 = cp[ro + tk.O_WD]
+    dd1 = cp[ro + tk.O_WD + 1]
+    dd2 = cp[ro + tk.O_WD + 2]
+    an0 = Rd[0, 0] * dd0 + Rd[0, 1] * dd1 + Rd[0, 2] * dd2
+    an1 = Rd[1, 0] * dd0 + Rd[1, 1] * dd1 + Rd[1, 2] * dd2
+    an2 = Rd[2, 0] * dd0 + Rd[2, 1] * dd1 + Rd[2, 2] * dd2
+    for i in range(3):
+        cp[w + W_NUD + i] = (
+            R[0, i] * cp[ro + tk.O_V] + R[1, i] * cp[ro + tk.O_V + 1] + R[2, i] * cp[ro + tk.O_V + 2]
+        )
+        cp[w + W_NUDD + i] = (
+            R[0, i] * cp[ro + tk.O_A] + R[1, i] * cp[ro + tk.O_A + 1] + R[2, i] * cp[ro + tk.O_A + 2]
+        )
+        cp[w + W_NUD + 3 + i] = R[0, i] * wn0 + R[1, i] * wn1 + R[2, i] * wn2
+        cp[w + W_NUDD + 3 + i] = R[0, i] * an0 + R[1, i] * an1 + R[2, i] * an2
+        # position error in body axes
+        cp[w + W_Y + i] = (
+            R[0, i] * (z[0] - cp[ro + tk.O_P])
+            + R[1, i] * (z[1] - cp[ro + tk.O_P + 1])
+            + R[2, i] * (z[2] - cp[ro + tk.O_P + 2])
+        )
+        cp[w + W_Y + 3 + i] = cp[w + W_QE + 1 + i]
+    # d/dt (R^T x) = R^T x' - omega x (R^T x), for both halves of nu_d
+    for h in range(2):
+        o = w + W_NUD + 3 * h
+        x0 = cp[o]
+        x1 = cp[o + 1]
+        x2 = cp[o + 2]
+        cp[w + W_NUDD + 3 * h] -= w1 * x2 - w2 * x1
+        cp[w + W_NUDD + 3 * h + 1] -= w2 * x0 - w0 * x2
+        cp[w + W_NUDD + 3 * h + 2] -= w0 * x1 - w1 * x0
+    # y~' = [nu~_1 - omega x y~_1; 1/2 (eta~ omega~ + eps~ x omega~)]
+    y0 = cp[w + W_Y]
+    y1 = cp[w + W_Y + 1]
+    y2 = cp[w + W_Y + 2]
+    et = cp[w + W_QE]
+    e1 = cp[w + W_QE + 1]
+    e2 = cp[w + W_QE + 2]
+    e3 = cp[w + W_QE + 3]
+    o0 = z[10] - cp[w + W_NUD + 3]
+    o1 = z[11] - cp[w + W_NUD + 4]
+    o2 = z[12] - cp[w + W_NUD + 5]
+    dy0 = z[7] - cp[w + W_NUD] - (w1 * y2 - w2 * y1)
+    dy1 = z[8] - cp[w + W_NUD + 1] - (w2 * y0 - w0 * y2)
+    dy2 = z[9] - cp[w + W_NUD + 2] - (w0 * y1 - w1 * y0)
+    dy3 = 0.5 * (et * o0 + e2 * o2 - e3 * o1)
+    dy4 = 0.5 * (et * o1 + e3 * o0 - e1 * o2)
+    dy5 = 0.5 * (et * o2 + e1 * o1 - e2 * o0)
+    for i in range(6):
+        lam = cp[H_LAM + i]
+        cp[w + W_NUR + i] = cp[w + W_NUD + i] - lam * cp[w + W_Y + i]
+        cp[w + W_S + i] = z[7 + i] - cp[w + W_NUR + i]
+    cp[w + W_NURD] = cp[w + W_NUDD] - cp[H_LAM] * dy0
+    cp[w + W_NURD + 1] = cp[w + W_NUDD + 1] - cp[H_LAM + 1] * dy1
+    cp[w + W_NURD + 2] = cp[w + W_NUDD + 2] - cp[H_LAM + 2] * dy2
+    cp[w + W_NURD + 3] = cp[w + W_NUDD + 3] - cp[H_LAM + 3] * dy3
+    cp[w + W_NURD + 4] = cp[w + W_NUDD + 4] - cp[H_LAM + 4] * dy4
+    cp[w + W_NURD + 5] = cp[w + W_NUDD + 5] - cp[H_LAM + 5] * dy5
+    if int(cp[H_MODE]) == REFERENCE:
+        cp[w + W_K] = R[2, 0]
+        cp[w + W_K + 1] = R[2, 1]
+        cp[w + W_K + 2] = R[2, 2]
+    else:
+        cp[w + W_K] = Rd[2, 0]
+        cp[w + W_K + 1] = Rd[2, 1]
+        cp[w + W_K + 2] = Rd[2, 2]
+
+
+@njit(cache=True)
+def _column(z, cp, w, tb, a_off, v_arr, v_off, b_off):  # pragma: no cover - compiled
+    """Regressor column of the term at ``cp[tb:]`` into the workspace (W_COL)."""
+    c = w + W_COL
+    for r in range(6):
+        cp[c + r] = 0.0
+    kind = int(cp[tb + T_KIND])
+    i = int(cp[tb + T_I])
+    j = int(cp[tb + T_J])
+    if kind == MASS:
+        cp[c + i] += cp[a_off + j]
+        if i != j:
+            cp[c + j] += cp[a_off + i]
+        if cp[tb + T_COR] != 0.0:
+            # E v, then C_E(v) b = [b2 x alpha; b1 x alpha + b2 x beta], alpha/beta the halves of E v
+            ev0 = 0.0
+            ev1 = 0.0
+            ev2 = 0.0
+            ev3 = 0.0
+            ev4 = 0.0
+            ev5 = 0.0
+            vj = v_arr[v_off + j]
+            vi = v_arr[v_off + i]
+            for pass_ in range(2):
+                r = i if pass_ == 0 else j
+                val = vj if pass_ == 0 else vi
+                if pass_ == 1 and i == j:
+                    break
+                if r == 0:
+                    ev0 += val
+                elif r == 1:
+                    ev1 += val
+                elif r == 2:
+                    ev2 += val
+                elif r == 3:
+                    ev3 += val
+                elif r == 4:
+                    ev4 += val
+                else:
+                    ev5 += val
+            b0 = cp[b_off]
+            b1 = cp[b_off + 1]
+            b2 = cp[b_off + 2]
+            b3 = cp[b_off + 3]
+            b4 = cp[b_off + 4]
+            b5 = cp[b_off + 5]
+            cp[c] += b4 * ev2 - b5 * ev1
+            cp[c + 1] += b5 * ev0 - b3 * ev2
+            cp[c + 2] += b3 * ev1 - b4 * ev0
+            cp[c + 3] += b1 * ev2 - b2 * ev1 + b4 * ev5 - b5 * ev4
+            cp[c + 4] += b2 * ev0 - b0 * ev2 + b5 * ev3 - b3 * ev5
+            cp[c + 5] += b0 * ev1 - b1 * ev0 + b3 * ev4 - b4 * ev3
+    elif kind == DLIN:
+        cp[c + i] = cp[b_off + j]
+    elif kind == DQUAD:
+        cp[c + i] = abs(v_arr[v_off + j]) * cp[b_off + j]
+    elif kind == BUOY:
+        cp[c] = -cp[w + W_K]
+        cp[c + 1] = -cp[w + W_K + 1]
+        cp[c + 2] = -cp[w + W_K + 2]
+    elif kind == RMOM:
+        k0 = cp[w + W_K]
+        k1 = cp[w + W_K + 1]
+        k2 = cp[w + W_K + 2]
+        # -(e_i x k)
+        if i == 0:
+            cp[c + 4] = k2
+            cp[c + 5] = -k1
+        elif i == 1:
+            cp[c + 3] = -k2
+            cp[c + 5] = k0
+        else:
+            cp[c + 3] = k1
+            cp[c + 4] = -k0
+
+
+@njit(cache=True)
+def _evaluate(t, z, cp, w):  # pragma: no cover - compiled
+    """tau before saturation and Phi^T s into the workspace; remember (t, z)."""
+    _prepare(t, z, cp, w)
+    ndof = int(cp[H_NDOF])
+    npar = int(cp[H_NPAR])
+    nz = int(cp[H_NZ])
+    adapt = cp[H_ADAPT] != 0.0
+    phis = w + W_Z + nz
+    for r in range(6):
+        cp[w + W_TAU + r] = 0.0
+    if int(cp[H_MODE]) == REFERENCE:
+        a_off = w + W_NURD
+        b_off = w + W_NUR
+        v_arr = z
+        v_off = 7
+    else:
+        a_off = w + W_DNUD
+        b_off = w + W_DNU
+        v_arr = cp
+        v_off = w + W_DNU
+    for k in range(npar):
+        tb = H_TERMS + TW * k
+        _column(z, cp, w, tb, a_off, v_arr, v_off, b_off)
+        th = z[13 + k] if adapt else cp[tb + T_THETA0]
+        acc = 0.0
+        for d in range(ndof):
+            i = int(cp[H_DOFS + d])
+            col = cp[w + W_COL + i]
+            cp[w + W_TAU + i] += col * th
+            acc += col * cp[w + W_S + i]
+        cp[phis + k] = acc
+    for d in range(ndof):
+        i = int(cp[H_DOFS + d])
+        cp[w + W_TAU + i] -= cp[H_KD + i] * cp[w + W_S + i]
+    cp[w + W_T] = t
+    for j in range(nz):
+        cp[w + W_Z + j] = z[j]
+    cp[w + W_VALID] = 1.0
+
+
+@njit(cache=True)
+def _ensure(t, z, cp):  # pragma: no cover - compiled
+    w = int(cp[H_WORK])
+    if cp[w + W_VALID] == 1.0 and cp[w + W_T] == t:
+        nz = int(cp[H_NZ])
+        same = True
+        for j in range(nz):
+            if cp[w + W_Z + j] != z[j]:
+                same = False
+                break
+        if same:
+            return w
+    _evaluate(t, z, cp, w)
+    return w
+
+
+@njit(cache=True)
+def adaptive_output(t, z, cp, tau):  # pragma: no cover - compiled
+    """tau = Phi theta_hat - K_D s (eq. 23), saturated when asked, zero on uncontrolled DOFs."""
+    w = _ensure(t, z, cp)
+    sat = cp[H_SAT] != 0.0
+    for i in range(6):
+        v = cp[w + W_TAU + i]
+        if sat:
+            m = cp[H_TAUMAX + i]
+            if v > m:
+                v = m
+            elif v < -m:
+                v = -m
+        tau[i] = v
+
+
+@njit(cache=True)
+def adaptive_derivative(t, z, cp, dxc):  # pragma: no cover - compiled
+    """theta_hat' = -Gamma (Phi^T s + sigma (theta_hat - theta_0)) with dead zone and projection (eq. 25)."""
+    npar = dxc.shape[0]
+    if npar == 0:
+        return
+    w = _ensure(t, z, cp)
+    nz = int(cp[H_NZ])
+    ndof = int(cp[H_NDOF])
+    snorm = 0.0
+    for d in range(ndof):
+        i = int(cp[H_DOFS + d])
+        snorm += cp[w + W_S + i] * cp[w + W_S + i]
+    frozen = math.sqrt(snorm) <= cp[H_DEADZONE]
+    sigma = cp[H_SIGMA]
+    proj = cp[H_PROJ] != 0.0
+    for k in range(npar):
+        tb = H_TERMS + TW * k
+        th = z[13 + k]
+        if frozen:
+            rate = 0.0
+        else:
+            rate = -cp[tb + T_GAMMA] * (cp[w + W_Z + nz + k] + sigma * (th - cp[tb + T_THETA0]))
+        if proj:
+            if (th <= cp[tb + T_LO] and rate < 0.0) or (th >= cp[tb + T_HI] and rate > 0.0):
+                rate = 0.0
+        dxc[k] = rate
+
+
+@njit(cache=True)
+def adaptive_signals(t, z, cp, out):  # pragma: no cover - compiled
+    """V = 1/2 s^T M s + 1/2 theta~^T Gamma^-1 theta~ (eq. 26), V1, V2 and error norms."""
+    w = _ensure(t, z, cp)
+    ndof = int(cp[H_NDOF])
+    npar = int(cp[H_NPAR])
+    v1 = 0.0
+    sn = 0.0
+    for a in range(ndof):
+        i = int(cp[H_DOFS + a])
+        sn += cp[w + W_S + i] * cp[w + W_S + i]
+        for b in range(ndof):
+            j = int(cp[H_DOFS + b])
+            v1 += cp[w + W_S + i] * cp[H_MLYAP + 6 * i + j] * cp[w + W_S + j]
+    v1 *= 0.5
+    v2 = 0.0
+    if cp[H_ADAPT] != 0.0:
+        for k in range(npar):
+            tb = H_TERMS + TW * k
+            g = cp[tb + T_GAMMA]
+            if g > 0.0:
+                e = z[13 + k] - cp[tb + T_TRUE]
+                v2 += 0.5 * e * e / g
+    ro = w + W_REF
+    pe = 0.0
+    ve = 0.0
+    we = 0.0
+    for i in range(3):
+        d = z[i] - cp[ro + tk.O_P + i]
+        pe += d * d
+        dv = z[7 + i] - cp[w + W_NUD + i]
+        ve += dv * dv
+        dw = z[10 + i] - cp[w + W_NUD + 3 + i]
+        we += dw * dw
+    en = math.sqrt(cp[w + W_QE + 1] ** 2 + cp[w + W_QE + 2] ** 2 + cp[w + W_QE + 3] ** 2)
+    out[0] = v1 + v2
+    out[1] = v1
+    out[2] = v2
+    out[3] = math.sqrt(pe)
+    out[4] = 2.0 * math.atan2(en, abs(cp[w + W_QE]))
+    out[5] = math.sqrt(ve)
+    out[6] = math.sqrt(we)
+    out[7] = math.sqrt(sn)

@@ -1,0 +1,37 @@
+"""Guidance: reference trajectories (and, from issue 5, waypoint guidance and line of sight)."""
+
+from auvkit.guidance.trajectories import (
+    AnalyticTrajectory,
+    Attitude,
+    Circle,
+    ConstantAttitude,
+    ConstantPose,
+    Harmonic,
+    Helix,
+    Reference,
+    ReferenceProvider,
+    RotatingAttitude,
+    SetpointReference,
+    StraightLine,
+    Trajectory,
+    TrajectoryError,
+    WaypointSpline,
+)
+
+__all__ = [
+    "AnalyticTrajectory",
+    "Attitude",
+    "Circle",
+    "ConstantAttitude",
+    "ConstantPose",
+    "Harmonic",
+    "Helix",
+    "Reference",
+    "ReferenceProvider",
+    "RotatingAttitude",
+    "SetpointReference",
+    "StraightLine",
+    "Trajectory",
+    "TrajectoryError",
+    "WaypointSpline",
+]
