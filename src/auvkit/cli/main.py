@@ -39,6 +39,10 @@ def _register() -> None:
     app.command("report")(reproduce.report_cmd)
     app.command("plot")(plot.plot_cmd)
 
+    from auvkit.cli import sweep
+
+    app.command("sweep")(sweep.sweep_cmd)
+
     from auvkit.cli import allocate
 
     app.command("allocate")(allocate.allocate_cmd)

@@ -329,7 +329,7 @@ def _rows2(a: np.ndarray | None, n: int, width: int, what: str) -> np.ndarray:
         arr = np.broadcast_to(arr, (n, arr.shape[0]))
     if arr.ndim != 2 or arr.shape[0] != n or (width >= 0 and arr.shape[1] != width):
         raise ConfigError(f"batch: {what} must have shape ({n}, {width if width >= 0 else 'k'}), got {arr.shape}")
-    return np.ascontiguousarray(arr)
+    return np.array(arr, dtype=float, order="C")  # a writable copy: one compiled specialisation
 
 
 def run_batch(

@@ -274,6 +274,7 @@ class StudyConfig(_Strict):
         """A hash of everything that determines the results (not the chunking)."""
         data = self.model_dump(mode="json")
         data["study"].pop("chunk_runs", None)
+        data["study"].pop("runs", None)  # more runs extend a study: the first ones stay the same
         data["study"].pop("description", None)
         text = json.dumps(data, sort_keys=True)
         return hashlib.sha256(text.encode()).hexdigest()[:16]

@@ -314,12 +314,15 @@ def run_chunk(cfg: StudyConfig, start: int, stop: int, *, parallel: bool = True,
         try:
             s = sample_run(cfg, i)
             row.update(s.columns())
-            z0s.append(_initial_state(setup, s))
-            ps.append(_plant(setup, s))
-            keys.append(s.key)
-            ok_idx.append(i - start)
+            z0 = _initial_state(setup, s)
+            p = _plant(setup, s)
         except Exception as exc:  # a bad run is recorded, never lost
             row["message"] = f"{type(exc).__name__}: {exc}"
+        else:
+            z0s.append(z0)
+            ps.append(p)
+            keys.append(s.key)
+            ok_idx.append(i - start)
         rows.append(row)
     n_steps = sim.n_steps
     stride = sim.stride

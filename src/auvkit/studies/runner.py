@@ -150,7 +150,7 @@ def _check_folder(cfg: StudyConfig, out_dir: Path, overwrite: bool) -> None:
             old = json.loads(manifest.read_text(encoding="utf-8"))
         except (OSError, ValueError) as exc:
             raise ConfigError(f"{manifest}: unreadable study manifest ({exc}); use a new folder") from None
-        if old.get("fingerprint") != cfg.fingerprint() or int(old.get("runs", -1)) > cfg.study.runs:
+        if old.get("fingerprint") != cfg.fingerprint():
             if not overwrite:
                 raise ConfigError(
                     f"{out_dir}: holds the results of a different study ({old.get('name', '?')}, "

@@ -1,0 +1,79 @@
+"""``auvkit sweep STUDY.toml``: run a Monte Carlo study here or on a dask.distributed cluster."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import typer
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+from rich.table import Table
+
+from auvkit.cli.common import console, err_console, fail, print_json, user_errors
+
+
+@user_errors
+def sweep_cmd(
+    study: str = typer.Argument(..., help="a study file (TOML) or the name of a shipped study"),
+    out: Path = typer.Option(None, "--out", "-o", help="study folder (default: ./<study name>)"),
+    scheduler: str = typer.Option(None, "--scheduler", help="dask.distributed scheduler, tcp://HOST:PORT"),
+    workers: int = typer.Option(None, "--workers", "-j", help="local threads (default: all cores)"),
+    runs: int = typer.Option(None, "--runs", help="override the study's number of runs"),
+    retry_failed: bool = typer.Option(False, "--retry-failed", help="rerun chunks that failed as a whole"),
+    overwrite: bool = typer.Option(False, "--overwrite", help="replace a different study's results in --out"),
+    no_figures: bool = typer.Option(False, "--no-figures", help="skip the figures"),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress bar"),
+    json_out: bool = typer.Option(False, "--json", help="print the aggregate statistics as JSON"),
+) -> None:
+    """Run (or resume) a Monte Carlo study; write runs.parquet, stats.json/csv and figures."""
+    from auvkit.studies.config import load_study
+    from auvkit.studies.runner import run_study
+
+    cfg = load_study(study)
+    if runs is not None:
+        if runs < 1:
+            fail(f"--runs must be >= 1, got {runs}")
+        cfg = cfg.with_runs(runs)
+    if workers is not None and workers < 1:
+        fail(f"--workers must be >= 1, got {workers}")
+    if scheduler is not None and workers is not None:
+        fail("--workers applies to local runs; the cluster's workers are set where it is started")
+    if scheduler is not None and not scheduler.strip():
+        fail("--scheduler needs an address such as tcp://127.0.0.1:8786")
+    out = out or Path(cfg.study.name)
+    columns = (
+        TextColumn("{task.description}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TextColumn("{task.fields[what]}"),
+        TimeElapsedColumn(),
+        TimeRemainingColumn(),
+    )
+    with Progress(*columns, console=err_console, disable=quiet or json_out, transient=False) as bar:
+        task = bar.add_task(f"{cfg.study.name}", total=cfg.study.runs, what="")
+
+        def progress(done: int, total: int, what: str) -> None:
+            bar.update(task, completed=done, total=total, what=what)
+
+        outcome = run_study(cfg, out, workers=workers, scheduler=scheduler, progress=progress,
+                            retry_failed=retry_failed, overwrite=overwrite, figures=not no_figures)
+    stats = outcome.stats
+    if json_out:
+        print_json(stats)
+        return
+    console.print(_stats_table(stats))
+    console.print(
+        f"{stats['runs']} runs ({outcome.computed_runs} computed now, {stats['diverged']} diverged, "
+        f"{stats['errors']} errors), success rate {100 * stats['success_rate']:.1f} %; "
+        f"wrote {outcome.table}, {out / 'stats.json'}"
+        + (f" and {len(outcome.figures)} figures in {out / 'figures'}" if outcome.figures else "")
+    )
+
+
+def _stats_table(stats: dict[str, Any]) -> Table:
+    metrics = stats["metrics"]
+    pcols = [k for k in next(iter(metrics.values())) if k.startswith("p")]
+    table = Table("metric", "unit", "n", "mean", *pcols, title=f"{stats['study']}: aggregate statistics")
+    for name, m in metrics.items():
+        table.add_row(name, m["unit"], str(m["n"]), f"{m['mean']:.4g}", *(f"{m[p]:.4g}" for p in pcols))
+    return table

@@ -1,0 +1,183 @@
+"""Running studies: reproducible whatever the chunking and workers, resumable, failures recorded."""
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+from typer.testing import CliRunner
+
+from auvkit.cli.main import app
+from auvkit.errors import ConfigError
+from auvkit.studies import montecarlo
+from auvkit.studies.config import parse_study
+from auvkit.studies.montecarlo import run_chunk, sample_run
+from auvkit.studies.runner import plan_chunks, run_study
+
+METRICS = ["rms_position_error", "max_position_error", "settling_time", "peak_force", "current_speed",
+           "added_mass_surge", "damping_yaw", "offset_x"]
+
+
+def _table(out):
+    return pd.read_parquet(out / "runs.parquet")
+
+
+def test_plan_chunks_covers_what_is_missing():
+    assert plan_chunks(10, 4) == [(0, 4), (4, 8), (8, 10)]
+    assert plan_chunks(10, 4, [(0, 4), (8, 10)]) == [(4, 8)]
+    assert plan_chunks(10, 3, [(2, 5)]) == [(0, 2), (5, 8), (8, 10)]
+    assert plan_chunks(5, 5, [(0, 5)]) == []
+
+
+def test_sampling_depends_only_on_seed_and_index(small_data):
+    cfg = parse_study(small_data)
+    a, b = sample_run(cfg, 3), sample_run(cfg, 3)
+    assert np.array_equal(a.added_mass, b.added_mass) and a.key == b.key
+    assert not np.array_equal(sample_run(cfg, 4).added_mass, a.added_mass)
+    assert np.all(np.abs(a.added_mass - 1) <= 0.3) and np.all(np.abs(a.damping - 1) <= 0.5)
+    # a chunk is the same runs whatever its boundaries
+    whole = run_chunk(cfg, 0, 6)
+    part = run_chunk(cfg, 4, 6, parallel=False)
+    for col in METRICS:
+        assert whole.columns[col][4:6] == part.columns[col]
+
+
+def test_same_seed_same_results_whatever_the_workers(small_data, tmp_path):
+    cfg = parse_study(small_data)
+    one = run_study(cfg, tmp_path / "one", workers=1, figures=False)
+    small_data["study"]["chunk_runs"] = 3
+    two = run_study(parse_study(small_data), tmp_path / "two", workers=2, figures=False)
+    assert one.stats["runs"] == two.stats["runs"] == 10
+    ta, tb = _table(tmp_path / "one"), _table(tmp_path / "two")
+    assert (ta["status"] == "ok").all()
+    pd.testing.assert_frame_equal(ta[METRICS + ["run", "success"]], tb[METRICS + ["run", "success"]])
+    assert len(list((tmp_path / "two" / "chunks").glob("runs-*.parquet"))) == 4
+    # the runs really differ
+    assert ta["rms_position_error"].nunique() == 10
+
+
+def test_dask_local_cluster_gives_the_same_results(small_data, tmp_path):
+    from distributed import LocalCluster
+
+    cfg = parse_study(small_data)
+    local = run_study(cfg, tmp_path / "local", figures=False)
+    with LocalCluster(n_workers=1, threads_per_worker=2, processes=False, dashboard_address=None,
+                      protocol="tcp", host="127.0.0.1") as cluster:
+        seen = []
+        # through the scheduler's address, as `auvkit sweep --scheduler tcp://...` does
+        dist = run_study(cfg, tmp_path / "dask", scheduler=cluster.scheduler_address, figures=False,
+                         progress=lambda d, t, w: seen.append(d))
+    assert dist.computed_chunks == 3 and seen[-1] == 10
+    pd.testing.assert_frame_equal(_table(tmp_path / "local")[METRICS], _table(tmp_path / "dask")[METRICS])
+    assert local.stats["success_rate"] == dist.stats["success_rate"]
+
+
+def test_interrupted_study_resumes_from_its_chunk_files(small_data, tmp_path):
+    cfg = parse_study(small_data)
+    out = tmp_path / "s"
+    full = run_study(cfg, out)
+    assert full.computed_runs == 10 and set(full.figures) == {"histograms", "envelope", "tracks"}
+    before = _table(out)
+    # as if the study was stopped before the middle chunk was written
+    (out / "chunks" / "runs-00000004-00000008.parquet").unlink()
+    (out / "runs.parquet").unlink()
+    again = run_study(cfg, out, figures=False)
+    assert again.computed_runs == 4 and again.computed_chunks == 1
+    pd.testing.assert_frame_equal(before, _table(out))
+    # nothing left to do: nothing computed
+    assert run_study(cfg, out, figures=False).computed_runs == 0
+    # no temporary files left behind
+    assert not list(out.rglob("*.tmp"))
+    # more runs extend the study
+    grown = run_study(cfg.with_runs(12), out, figures=False)
+    assert grown.computed_runs == 2 and grown.stats["runs"] == 12
+
+
+def test_a_different_study_is_not_mixed_in(small_data, tmp_path):
+    out = tmp_path / "s"
+    run_study(parse_study(small_data), out, figures=False)
+    small_data["study"]["seed"] = 1
+    with pytest.raises(ConfigError, match="different study"):
+        run_study(parse_study(small_data), out, figures=False)
+    res = run_study(parse_study(small_data), out, figures=False, overwrite=True)
+    assert res.computed_runs == 10
+
+
+def test_failed_runs_are_recorded_with_their_error(small_data, tmp_path, monkeypatch):
+    # huge gains and a coarse step: every run diverges
+    small_data["controller"] = {"type": "pd", "kp": [1e5] * 6, "kd": [1e5] * 6}
+    small_data["simulation"]["dt"] = 0.05
+    small_data["simulation"]["log_interval"] = 0.2
+    cfg = parse_study(small_data)
+    # and one run whose set-up raises
+    real = montecarlo._plant
+
+    def plant(setup, s):
+        if s.index == 5:
+            raise ValueError("broken plant for run 5")
+        return real(setup, s)
+
+    monkeypatch.setattr(montecarlo, "_plant", plant)
+    out = run_study(cfg, tmp_path / "f")
+    table = _table(tmp_path / "f")
+    assert len(table) == 10
+    err = table[table["run"] == 5].iloc[0]
+    assert err["status"] == "error" and "broken plant for run 5" in err["message"]
+    div = table[table["run"] != 5]
+    assert (div["status"] == "diverged").all()
+    assert div["message"].str.startswith("diverged at t = ").all()
+    assert not table["success"].any()
+    assert out.stats["diverged"] == 9 and out.stats["errors"] == 1 and out.stats["success_rate"] == 0.0
+
+
+def test_a_failed_chunk_is_recorded_and_retried(small_data, tmp_path, monkeypatch):
+    cfg = parse_study(small_data)
+    from auvkit.studies import runner
+
+    real = runner.run_chunk
+    calls = {"n": 0}
+
+    def flaky(c, a, b, **kw):
+        calls["n"] += 1
+        if a == 4:
+            raise MemoryError("worker ran out of memory")
+        return real(c, a, b, **kw)
+
+    monkeypatch.setattr(runner, "run_chunk", flaky)
+    out = tmp_path / "c"
+    res = run_study(cfg, out, figures=False)
+    t = _table(out)
+    lost = t[t["run"].between(4, 7)]
+    assert (lost["status"] == "error").all() and lost["message"].str.contains("out of memory").all()
+    assert res.stats["errors"] == 4
+    monkeypatch.setattr(runner, "run_chunk", real)
+    assert run_study(cfg, out, figures=False).computed_runs == 0  # recorded, not silently retried
+    res = run_study(cfg, out, figures=False, retry_failed=True)
+    assert res.computed_runs == 4 and res.stats["errors"] == 0
+
+
+def test_cli_sweep(small_text, tmp_path):
+    study = tmp_path / "small.toml"
+    study.write_text(small_text)
+    out = tmp_path / "out"
+    r = CliRunner().invoke(app, ["sweep", str(study), "-o", str(out), "--quiet", "--json", "--no-figures"])
+    assert r.exit_code == 0, r.output
+    stats = json.loads(r.stdout)
+    assert stats["runs"] == 10 and stats == json.loads((out / "stats.json").read_text())
+    assert (out / "stats.csv").read_text().startswith("metric,")
+
+
+def test_cli_sweep_bad_input_exit_2_one_line(small_text, tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text(small_text.replace("runs = 10", "runs = -3"))
+    out = tmp_path / "out"
+    r = CliRunner().invoke(app, ["sweep", str(bad), "-o", str(out), "-q"])
+    assert r.exit_code == 2
+    assert "study.runs" in r.output and "Traceback" not in r.output
+    assert not out.exists()
+    r = CliRunner().invoke(app, ["sweep", str(tmp_path / "none.toml"), "-q"])
+    assert r.exit_code == 2 and "no such study file" in r.output
+    good = tmp_path / "good.toml"
+    good.write_text(small_text)
+    r = CliRunner().invoke(app, ["sweep", str(good), "-o", str(out), "--scheduler", "tcp://127.0.0.1:1", "-q"])
+    assert r.exit_code == 2 and "cannot connect" in r.output
