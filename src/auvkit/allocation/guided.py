@@ -1,0 +1,348 @@
+"""The guided closed loop: guidance -> controller -> thrust allocation -> six thrusters -> plant.
+
+Paper Fig. 14: the position controller (guidance, eqs. 45-50) gives the desired attitude and
+surge speed; the adaptive controller (Sec. 4) turns them into the wrench tau_d; the allocator
+(eq. 59, here with force limits) turns tau_d into six thruster forces, and the plant feels the
+wrench T6 f they produce.
+
+The guidance is a *sampled* block: it runs at every grid point (every ``dt``) and its output is
+held over the step, as a digital guidance computer would do; the controller and the plant are
+integrated together by RK4 (the controller's parameter estimates are states). Its set-point
+switching is a latched discrete state, which is why it cannot live inside the RK4 stages.
+
+Two engines: :func:`run_guided_loop` runs everything compiled (numba); the controller's
+compiled twin must read its reference from a SETPOINT trajectory block (the guidance writes
+the 19 reference values there; :meth:`AdaptiveTrackingController.reference_offset`). The
+Python engine runs :func:`auvkit.sim.simulate` with :class:`GuidanceProvider` as the
+controller's reference.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numba import njit
+
+from auvkit.core import layout as L
+from auvkit.core import trajectory_kernels as tk
+from auvkit.core.closed_loop import closed_loop_rhs
+from auvkit.core.control_kernels import control_signals
+from auvkit.core.dynamics import N_SCRATCH, state_is_sane
+from auvkit.core.kinematics import euler_to_quat, quat_normalize, quat_to_euler, quat_to_rot
+from auvkit.errors import ConfigError
+from auvkit.guidance.los import LOSGuidance, los_step
+from auvkit.guidance.waypoints import (
+    N_OUT,
+    O_PHI,
+    O_PSI,
+    O_THETA,
+    O_UD,
+    S_DONE,
+    S_REACHED,
+    GuidanceReference,
+    waypoint_step,
+)
+
+__all__ = [
+    "GUIDANCE_SIGNALS",
+    "G_LOS",
+    "G_WAYPOINT",
+    "GuidanceProvider",
+    "reference_from_guidance",
+    "run_guided_loop",
+    "simulate_guided",
+]
+
+G_WAYPOINT = 0
+G_LOS = 1
+
+#: names of the logged guidance outputs (signals of the result)
+GUIDANCE_SIGNALS = ("u_d", "phi_d", "theta_d", "psi_d", "setpoint_distance", "setpoint", "reached")
+
+
+@njit(cache=True)
+def reference_from_guidance(p, g, out, o):  # pragma: no cover - compiled
+    """The 19 SETPOINT reference values at ``out[o:]`` from guidance outputs ``g``.
+
+    p_d = the vehicle's position (no position error: the surge loop is a speed loop, Lambda = 0
+    there), v_d = R(q_d) [u_d, 0, 0] in NED, zero accelerations and angular velocities, and
+    q_d from (phi_d, theta_d, psi_d) of eqs. (47)-(50).
+    """
+    q = np.empty(4)
+    euler_to_quat(g[O_PHI], g[O_THETA], g[O_PSI], q)
+    R = np.empty((3, 3))
+    quat_to_rot(q, R)
+    for i in range(3):
+        out[o + tk.O_P + i] = p[i]
+        out[o + tk.O_V + i] = R[i, 0] * g[O_UD]
+        out[o + tk.O_A + i] = 0.0
+        out[o + tk.O_W + i] = 0.0
+        out[o + tk.O_WD + i] = 0.0
+    for i in range(4):
+        out[o + tk.O_Q + i] = q[i]
+
+
+@njit(cache=True)
+def run_guided_loop(
+    z0, p, kind, cp, ref_at, akind, ap, gkind, wp, gp, gs, t0, dt, n_steps, max_speed, max_rate,
+    z_out, tau_cmd_out, tau_out, f_out, sig_out, g_out,
+):  # pragma: no cover - compiled
+    """Integrate ``n_steps`` RK4 steps of the guided loop; returns the number of valid rows.
+
+    ``ref_at`` is where the controller reads its 19 SETPOINT values in ``cp``; ``gkind`` picks
+    the guidance kernel (0 waypoint, 1 LOS) with set-points ``wp``, parameters ``gp`` and
+    latched state ``gs``; ``g_out`` (n, 7) logs the guidance outputs and set-points reached.
+    """
+    nz = z0.shape[0]
+    nf = f_out.shape[1]
+    k = np.empty((4, nz))
+    zt = np.empty(nz)
+    s = np.empty(N_SCRATCH)
+    tc = np.empty(6)
+    ta = np.empty(6)
+    ff = np.empty(nf)
+    eul = np.empty(3)
+    g = np.empty(N_OUT)
+    z_out[0] = z0
+    for i in range(n_steps + 1):
+        t = t0 + i * dt
+        z = z_out[i]
+        quat_to_euler(z[3:7], eul)
+        if gkind == G_LOS:
+            los_step(z[0:3], eul, wp, gp, gs, g)
+        else:
+            waypoint_step(z[0:3], eul, wp, gp, gs, g)
+        reference_from_guidance(z[0:3], g, cp, ref_at)
+        for j in range(N_OUT):
+            g_out[i, j] = g[j]
+        g_out[i, N_OUT] = gs[S_REACHED]
+        closed_loop_rhs(t, z, p, kind, cp, akind, ap, k[0], tc, ta, ff, s, False)
+        for j in range(6):
+            tau_cmd_out[i, j] = tc[j]
+            tau_out[i, j] = ta[j]
+        for j in range(nf):
+            f_out[i, j] = ff[j]
+        control_signals(kind, t, z, cp, sig_out[i], s)
+        if not state_is_sane(z[: L.N_STATE], max_speed, max_rate):
+            return i + 1
+        for j in range(6):
+            if not np.isfinite(tc[j]) or not np.isfinite(ta[j]):
+                return i + 1
+        if i == n_steps:
+            break
+        for j in range(nz):
+            zt[j] = z[j] + 0.5 * dt * k[0, j]
+        closed_loop_rhs(t + 0.5 * dt, zt, p, kind, cp, akind, ap, k[1], tc, ta, ff, s, False)
+        for j in range(nz):
+            zt[j] = z[j] + 0.5 * dt * k[1, j]
+        closed_loop_rhs(t + 0.5 * dt, zt, p, kind, cp, akind, ap, k[2], tc, ta, ff, s, False)
+        for j in range(nz):
+            zt[j] = z[j] + dt * k[2, j]
+        closed_loop_rhs(t + dt, zt, p, kind, cp, akind, ap, k[3], tc, ta, ff, s, False)
+        zn = z_out[i + 1]
+        h6 = dt / 6.0
+        for j in range(nz):
+            zn[j] = z[j] + h6 * (k[0, j] + 2.0 * k[1, j] + 2.0 * k[2, j] + k[3, j])
+        quat_normalize(zn[3:7])
+    return n_steps + 1
+
+
+class GuidanceProvider:
+    """A guidance law as the reference of a tracking controller (``reference(t, x)``).
+
+    The Python-engine twin of :func:`reference_from_guidance`. The guidance output is
+    held between grid points (``dt``) like the compiled loop's: it is recomputed only when
+    asked at a time at least ``dt`` after the last evaluation.
+    """
+
+    def __init__(self, guidance: GuidanceReference, dt: float) -> None:
+        self.guidance = guidance
+        self.dt = float(dt)
+        self._t: float | None = None
+        self._out = np.zeros(N_OUT)
+        self._ref: Any = None
+        self._compiling = False
+
+    def reset(self) -> None:
+        """Start of a run."""
+        self.guidance.reset()
+        self._t = None
+
+    def reference(self, t: float, x: np.ndarray | None = None) -> Any:
+        """The reference of the held guidance output (a :class:`auvkit.guidance.Reference`)."""
+        from auvkit.guidance.trajectories import Reference
+
+        if x is None:
+            raise ConfigError("guidance needs the vehicle state to compute its reference")
+        if self._t is None or t < self._t or t >= self._t + self.dt * (1.0 - 1e-9):
+            self._out = self.guidance.reference(x)
+            self._t = t
+            vec = np.zeros(tk.N_OUT)
+            reference_from_guidance(np.asarray(x[:3], dtype=float), self._out, vec, 0)
+            self._ref = Reference.from_vector(vec)
+        return self._ref
+
+    @property
+    def output(self) -> np.ndarray:
+        """The last guidance output [u_d, phi_d, theta_d, psi_d, |e|, index]."""
+        return self._out
+
+    def compiled_data(self) -> np.ndarray | None:
+        """A SETPOINT trajectory block that the compiled guided loop overwrites at each step.
+
+        None outside :func:`simulate_guided`, so that :func:`auvkit.sim.simulate` runs such a
+        controller in Python (where the guidance runs) instead of with a frozen set-point.
+        """
+        if not self._compiling:
+            return None
+        d = np.zeros(tk.SPLINE_DATA)
+        d[tk.POS_KIND] = tk.P_SETPOINT
+        d[tk.POS + tk.O_Q] = 1.0
+        return d
+
+
+@dataclass(frozen=True)
+class _Loss:
+    time: float
+    message: str
+
+
+def _loss(actuator: Any, t0: float, t_final: float, dt: float) -> tuple[float, _Loss | None]:
+    loss = getattr(actuator, "loss", None)
+    if loss is None or loss[0] >= t_final:
+        return t_final, None
+    t_loss, who, lost = loss
+    msg = (
+        f"stopped at t = {t_loss:g} s: after thruster {who} failed the remaining thrusters cannot "
+        f"produce {' and '.join(lost)}"
+    )
+    t_end = t0 + dt * np.floor((t_loss - t0) / dt * (1 + 1e-12) - 1e-9)
+    if t_end <= t0:
+        raise ConfigError(msg.replace("stopped at", "cannot start at"))
+    return float(t_end), _Loss(float(t_loss), msg)
+
+
+def simulate_guided(
+    plant: Any,
+    controller: Any,
+    guidance: GuidanceReference,
+    actuator: Any,
+    *,
+    t_final: float,
+    dt: float = 0.02,
+    x0: np.ndarray,
+    t0: float = 0.0,
+    engine: str = "auto",
+    bounds: Any = None,
+) -> Any:
+    """Run the guided loop; a :class:`auvkit.sim.SimulationResult` with the guidance signals.
+
+    Parameters
+    ----------
+    plant : Vehicle
+        The true plant (with its parameter uncertainty against the controller's model).
+    controller : AdaptiveTrackingController
+        Its ``ref`` must be a :class:`GuidanceProvider` wrapping ``guidance``.
+    guidance : WaypointGuidance or LOSGuidance
+        The guidance law (reset at the start of the run).
+    actuator : ThrustAllocator or Actuator
+        Usually the allocator; a failure that leaves a DOF uncontrollable ends the run there
+        with ``status = "uncontrollable"``, keeping the results so far.
+    t_final, dt, t0 : float
+        Final time, step and guidance sample time, start time (s).
+    x0 : (13,) array
+        Initial plant state.
+    engine : {"auto", "compiled", "python"}
+        Compiled when the controller and actuator have compiled twins.
+    bounds : Bounds, optional
+        Divergence bounds.
+    """
+    from auvkit.sim.blocks import Controller
+    from auvkit.sim.results import SimulationResult
+    from auvkit.sim.simulator import Bounds, simulate
+
+    if not isinstance(controller, Controller):
+        raise ConfigError("simulate_guided needs a Controller block")
+    prov = getattr(controller, "ref", None)
+    if not isinstance(prov, GuidanceProvider) or prov.guidance is not guidance:
+        raise ConfigError("the controller's reference must be GuidanceProvider(guidance, dt) of this run")
+    if engine not in ("auto", "compiled", "python"):
+        raise ConfigError(f"engine must be 'auto', 'compiled' or 'python', got {engine!r}")
+    if not (np.isfinite(dt) and dt > 0 and np.isfinite(t_final) and t_final > t0):
+        raise ConfigError(f"need t_final > t0 and dt > 0, got t0 = {t0}, t_final = {t_final}, dt = {dt}")
+    x0 = np.asarray(x0, dtype=float)
+    if x0.shape != (L.N_STATE,) or not np.all(np.isfinite(x0)):
+        raise ConfigError(f"x0 must be 13 finite numbers [p_n, q, nu], got shape {x0.shape}")
+    bounds = bounds or Bounds.for_vehicle(plant)
+    t_end, loss = _loss(actuator, t0, t_final, dt)
+    prov.dt = float(dt)
+    prov.reset()
+    prov._compiling = engine != "python"
+    try:
+        cspec = controller.compiled_spec()
+    finally:
+        prov._compiling = False
+    aspec = actuator.compiled_spec()
+    compiled = cspec is not None and aspec is not None and engine != "python"
+    if engine == "compiled" and not compiled:
+        raise ConfigError("the compiled guided loop needs a controller and an actuator with compiled twins")
+
+    if not compiled:
+        res = simulate(plant, controller, t_final=t_end, dt=dt, x0=x0, t0=t0, actuator=actuator,
+                       bounds=bounds, on_divergence="return", engine="python")
+        g = np.zeros((len(res.t), len(GUIDANCE_SIGNALS)))
+        # replay the (deterministic) guidance on the logged states for its signals
+        guidance.reset()
+        for i in range(len(res.t)):
+            g[i, :N_OUT] = guidance.reference(res.x[i])
+            g[i, N_OUT] = guidance.state[S_REACHED]
+    else:
+        n_steps = int(round((t_end - t0) / dt))
+        n = n_steps + 1
+        z0 = np.concatenate([x0, controller.initial_state()])
+        nz = z0.shape[0]
+        nf = len(actuator.force_names)
+        nsig = len(controller.signal_names)
+        z = np.zeros((n, nz))
+        tau_cmd = np.zeros((n, 6))
+        tau = np.zeros((n, 6))
+        forces = np.zeros((n, nf))
+        sig = np.zeros((n, nsig))
+        g = np.zeros((n, len(GUIDANCE_SIGNALS)))
+        ref_at = controller.reference_offset(cspec) + tk.POS
+        gkind = G_LOS if isinstance(guidance, LOSGuidance) else G_WAYPOINT
+        wp = guidance.path if isinstance(guidance, LOSGuidance) else guidance.waypoints
+        gs = guidance.state.copy()
+        n_valid = run_guided_loop(
+            z0, plant.params(), cspec.kind, cspec.params, ref_at, aspec.kind, aspec.params, gkind,
+            np.ascontiguousarray(wp), guidance.gp, gs, t0, dt, n_steps, bounds.max_speed, bounds.max_rate,
+            z, tau_cmd, tau, forces, sig, g,
+        )
+        guidance.state[:] = gs
+        t = t0 + dt * np.arange(n)
+        res = SimulationResult(
+            t=t[:n_valid], x=z[:n_valid, : L.N_STATE], xc=z[:n_valid, L.N_STATE :],
+            tau_cmd=tau_cmd[:n_valid], tau=tau[:n_valid], forces=forces[:n_valid],
+            signals={name: sig[:n_valid, i] for i, name in enumerate(controller.signal_names)},
+            force_names=tuple(actuator.force_names),
+            meta={"dt": dt, "method": "rk4", "engine": "compiled", "sampled": False},
+        )
+        if n_valid < n:
+            res.status = "diverged"
+            res.message = f"simulation diverged at t = {res.t[-1]:.6g} s (guided loop, dt = {dt:g} s)"
+        g = g[:n_valid]
+    for i, name in enumerate(GUIDANCE_SIGNALS):
+        res.signals[name] = g[:, i].copy()
+    res.meta["guidance"] = type(guidance).__name__
+    res.meta["mission_complete"] = bool(guidance.state[S_DONE])
+    if hasattr(actuator, "allocate"):
+        from auvkit.allocation.actuator import allocation_summary
+
+        res.meta["allocation"] = allocation_summary(res, actuator)
+    if loss is not None and res.ok:
+        res.status = "uncontrollable"
+        res.message = loss.message
+    return res
+
