@@ -47,6 +47,10 @@ def _register() -> None:
 
     app.command("allocate")(allocate.allocate_cmd)
 
+    from auvkit.cli import hydro
+
+    app.add_typer(hydro.app, name="hydro")
+
 
 _register()
 

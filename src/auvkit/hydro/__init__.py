@@ -42,7 +42,7 @@ from auvkit.hydro.mesh import HullMesh, MeshError, MeshReport, checked_mesh, loa
 
 
 def plot_damping_fits(fits, linear_path, angular_path):  # type: ignore[no-untyped-def]
-    """Write the equivalents of paper Figs. 4 and 5 as PNG; see :func:`auvkit.hydro.plots.plot_damping_fits`."""
+    """Write the equivalents of paper Figs. 4 and 5 as PNG (:func:`auvkit.hydro.plots.plot_damping_fits`)."""
     from auvkit.hydro.plots import plot_damping_fits as _plot
 
     return _plot(fits, linear_path, angular_path)

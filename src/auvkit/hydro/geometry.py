@@ -239,8 +239,10 @@ def _extent(p: Part) -> np.ndarray:
     return e
 
 
-def paper_vehicle_mesh(cell: float = 0.02) -> HullMesh:
-    """Closed mesh of the representative paper vehicle (:func:`paper_vehicle_parts`), origin at its
-    geometric centre; ``cell`` (m) sets the panel count (0.02 m: about 1,500 panels).
+def paper_vehicle_mesh(cell: float = 0.025) -> HullMesh:
+    """Closed mesh of the representative paper vehicle (:func:`paper_vehicle_parts`).
+
+    Origin at the geometric centre; ``cell`` (m) sets the panel count (0.03 m: ~1,400 panels,
+    0.025 m: ~1,900, 0.02 m: ~3,000).
     """
     return mesh_parts(paper_vehicle_parts(), cell)

@@ -1,0 +1,462 @@
+"""``auvkit hydro``: damping fits, mass properties, added mass, drag estimates, vehicle from geometry."""
+
+from __future__ import annotations
+
+import warnings
+from pathlib import Path
+
+import numpy as np
+import typer
+from rich.table import Table
+
+from auvkit.cli.common import console, err_console, print_json, user_errors
+from auvkit.errors import ConfigError
+
+app = typer.Typer(
+    help="Hydrodynamic and mass parameters from geometry and CFD data (paper Sec. 3).", no_args_is_help=True
+)
+
+_DOF = ["surge", "sway", "heave", "roll", "pitch", "yaw"]
+_WRITE = typer.Option(None, "--write", help="vehicle file to write the result into (validated, atomic)")
+_BASE = typer.Option(
+    None, "--base", help="vehicle (shipped name or path) to start from; default: --write itself"
+)
+_JSON = typer.Option(False, "--json", help="machine-readable output")
+
+
+def _vec3(text: str | None, what: str) -> np.ndarray:
+    if text is None:
+        return np.zeros(3)
+    try:
+        v = np.array([float(x) for x in text.split(",")])
+    except ValueError:
+        raise ConfigError(f"{what}: expected three comma-separated numbers, got {text!r}") from None
+    if v.shape != (3,) or not np.all(np.isfinite(v)):
+        raise ConfigError(f"{what}: expected three comma-separated numbers, got {text!r}")
+    return v
+
+
+def _cd(text: str) -> float | list[float]:
+    try:
+        vals = [float(x) for x in text.split(",")]
+    except ValueError:
+        raise ConfigError(f"--cd: expected one or six comma-separated numbers, got {text!r}") from None
+    if len(vals) not in (1, 6):
+        raise ConfigError(f"--cd: expected one or six comma-separated numbers, got {len(vals)}")
+    return vals[0] if len(vals) == 1 else vals
+
+
+def _hull(mesh: Path | None, paper_vehicle: bool, sphere: float | None, cell: float, n_theta: int, what: str):  # type: ignore[no-untyped-def]
+    from auvkit.hydro import load_mesh, paper_vehicle_mesh, sphere_mesh
+
+    chosen = sum([mesh is not None, paper_vehicle, sphere is not None])
+    if chosen != 1:
+        raise ConfigError(f"{what}: give exactly one of a MESH file, --paper-vehicle or --sphere RADIUS")
+    if mesh is not None:
+        return load_mesh(mesh), str(mesh)
+    if paper_vehicle:
+        return paper_vehicle_mesh(cell), f"paper vehicle mesh (cell {cell} m)"
+    if sphere is None or sphere <= 0:
+        raise ConfigError(f"--sphere: the radius must be positive, got {sphere}")
+    return sphere_mesh(sphere, n_theta), f"sphere r = {sphere} m ({n_theta} x {2 * n_theta} panels)"
+
+
+def _written(path: Path) -> None:
+    console.print(f"wrote {path}")
+
+
+@app.command("fit-damping")
+@user_errors
+def fit_damping_cmd(
+    csv: list[Path] = typer.Argument(
+        None, help="CSV files: a 'velocity' column and DOF columns (default: Tables 4-5)"
+    ),
+    terms: str = typer.Option("both", "--terms", help="both (a v|v| + b v), quadratic or linear"),
+    nonneg: bool = typer.Option(False, "--nonneg", help="constrain a, b >= 0"),
+    plot: Path = typer.Option(None, "--plot", help="folder for one PNG per CSV (paper Figs. 4-5)"),
+    write: Path = _WRITE,
+    base: str = _BASE,
+    json_out: bool = _JSON,
+) -> None:
+    """Fit F = a v|v| + b v to damping samples (paper Sec. 3.3, Tables 4-6)."""
+    from auvkit.hydro.damping import fit_damping_csv, paper_table_paths, units
+
+    paths = list(csv) if csv else list(paper_table_paths())
+    fits = {}
+    groups = []
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        for p in paths:
+            got = fit_damping_csv(p, terms=terms, nonneg=nonneg)
+            dup = [d for d in got if d in fits]
+            if dup:
+                raise ConfigError(f"{p}: {', '.join(dup)} already given by an earlier CSV")
+            fits.update(got)
+            groups.append((p, got))
+    outputs = []
+    if plot is not None:
+        from auvkit.hydro.plots import plot_fit_panels
+
+        for p, got in groups:
+            outputs.append(
+                str(plot_fit_panels(got, Path(plot) / f"damping-{Path(p).stem}.png", f"Damping fits: {p}"))
+            )
+    if write is not None:
+        from auvkit.hydro.vehicle_file import update_vehicle_file, with_damping
+
+        dest, _ = update_vehicle_file(write, base, lambda d: with_damping(d, fits))
+        outputs.append(str(dest))
+    if json_out:
+        print_json({"fits": {d: f.as_dict() for d, f in fits.items()}, "written": outputs})
+        return
+    t = Table(
+        "DOF",
+        "a",
+        "se(a)",
+        "b",
+        "se(b)",
+        "R^2",
+        "rms",
+        "n",
+        title=f"F = a v|v| + b v ({terms}{', a, b >= 0' if nonneg else ''}); a: N s^2/m^2 or N m s^2/rad^2, "
+        "b: N s/m or N m s/rad",
+    )
+    for d, f in fits.items():
+        u = units(d)
+        se = [("-" if not np.isfinite(x) else f"{x:.2g}") for x in f.stderr]
+        t.add_row(
+            d,
+            f"{f.a:.4g}",
+            se[0],
+            f"{f.b:.4g}",
+            se[1],
+            f"{f.r2:.6f}",
+            f"{f.rms:.2g} {u['force']}",
+            str(f.velocity.size),
+        )
+    console.print(t)
+    for w in caught:
+        err_console.print(f"[yellow]warning:[/] {w.message}", highlight=False, soft_wrap=True)
+    for o in outputs:
+        _written(Path(o))
+
+
+@app.command("mass")
+@user_errors
+def mass_cmd(
+    mesh: Path = typer.Argument(None, help="closed hull mesh (STL/OBJ/PLY), uniform density"),
+    components: Path = typer.Option(None, "--components", help="TOML components file instead of a mesh"),
+    density: float = typer.Option(None, "--density", help="material density (kg/m^3) of the mesh"),
+    mass: float = typer.Option(None, "--mass", help="total mass (kg) of the mesh"),
+    no_fix_normals: bool = typer.Option(False, "--no-fix-normals", help="refuse inconsistent/inward normals"),
+    neutral: bool = typer.Option(
+        True, "--neutral/--mesh-buoyancy", help="with --write: B = W, or B = rho g V"
+    ),
+    write: Path = _WRITE,
+    base: str = _BASE,
+    json_out: bool = _JSON,
+) -> None:
+    """Mass, CG, inertia tensor, displaced volume and centre of buoyancy (paper Sec. 3.1, eq. 16)."""
+    from auvkit.hydro import (
+        load_components,
+        load_mesh,
+        mass_properties_from_components,
+        mass_properties_from_mesh,
+    )
+
+    if (mesh is None) == (components is None):
+        raise ConfigError("mass: give either a MESH file or --components FILE")
+    if components is not None:
+        props = mass_properties_from_components(load_components(components), source=str(components))
+    else:
+        props = mass_properties_from_mesh(
+            load_mesh(mesh), density=density, mass=mass, source=str(mesh), fix_normals=not no_fix_normals
+        )
+    outputs = []
+    if write is not None:
+        from auvkit.hydro.vehicle_file import update_vehicle_file, with_mass_properties
+
+        dest, _ = update_vehicle_file(write, base, lambda d: with_mass_properties(d, props, neutral=neutral))
+        outputs.append(str(dest))
+    if json_out:
+        print_json({**props.as_dict(), "written": outputs})
+        return
+    t = Table("quantity", "value", "unit", title=f"mass properties: {props.source}")
+    t.add_row("mass", f"{props.mass:.6g}", "kg")
+    t.add_row("centre of gravity", "  ".join(f"{x:.5g}" for x in props.center_of_gravity), "m")
+    t.add_row("displaced volume", f"{props.volume:.6g}", "m^3")
+    t.add_row("centre of buoyancy", "  ".join(f"{x:.5g}" for x in props.center_of_buoyancy), "m")
+    for i, n in enumerate(("Ixx", "Iyy", "Izz")):
+        t.add_row(f"{n} (about CG)", f"{props.inertia[i, i]:.6g}", "kg m^2")
+    for n, v in props.products_of_inertia.items():
+        t.add_row(f"{n} = int {n[1]}{n[2]} dm", f"{v:.4g}", "kg m^2")
+    t.add_row("principal moments", "  ".join(f"{x:.5g}" for x in props.principal_moments), "kg m^2")
+    console.print(t)
+    for o in outputs:
+        _written(Path(o))
+
+
+def _matrix_table(mat: np.ndarray, title: str) -> Table:
+    t = Table(*(["row"] + _DOF), title=title)
+    for i, d in enumerate(_DOF):
+        t.add_row(d, *(f"{x:.4g}" for x in mat[i]))
+    return t
+
+
+@app.command("added-mass")
+@user_errors
+def added_mass_cmd(
+    mesh: Path = typer.Argument(None, help="closed hull mesh (STL/OBJ/PLY), body frame, m"),
+    paper_vehicle: bool = typer.Option(False, "--paper-vehicle", help="use the generated paper-vehicle mesh"),
+    sphere: float = typer.Option(
+        None, "--sphere", help="use a sphere of this radius (m), to check the solver"
+    ),
+    cell: float = typer.Option(0.025, "--cell", help="cell size (m) of the paper-vehicle mesh"),
+    n_theta: int = typer.Option(28, "--n-theta", help="panels along a meridian of --sphere"),
+    rho: float = typer.Option(1025.0, "--rho", help="fluid density (kg/m^3)"),
+    center: str = typer.Option(None, "--center", help="rotation centre x,y,z (m); default the origin"),
+    refine: int = typer.Option(0, "--refine", help="mesh-refinement study with this many extra levels"),
+    no_fix_normals: bool = typer.Option(False, "--no-fix-normals", help="refuse inconsistent/inward normals"),
+    write: Path = _WRITE,
+    base: str = _BASE,
+    json_out: bool = _JSON,
+) -> None:
+    """6x6 added mass of a fully submerged hull in unbounded fluid, capytaine BEM (paper eq. 18)."""
+    from auvkit.hydro import added_mass, paper_vehicle_mesh, refinement_study, sphere_mesh
+    from auvkit.hydro.added_mass import convergence_table
+
+    hull, source = _hull(mesh, paper_vehicle, sphere, cell, n_theta, "added-mass")
+    rc = _vec3(center, "--center")
+    kw = dict(rho=rho, rotation_center=rc, fix_normals=not no_fix_normals, source=source)
+    if refine < 0:
+        raise ConfigError(f"--refine: must be >= 0, got {refine}")
+    rows = []
+    if refine:
+        if paper_vehicle:
+            meshes = [paper_vehicle_mesh(cell / (1.41421356**k)) for k in range(refine + 1)]
+        elif sphere is not None:
+            meshes = [sphere_mesh(sphere, int(round(n_theta * 1.41421356**k))) for k in range(refine + 1)]
+        else:
+            from auvkit.hydro.mesh import checked_mesh
+
+            first, _ = checked_mesh(hull, source, fix_normals=not no_fix_normals)
+            meshes = [first]
+            for _ in range(refine):
+                meshes.append(meshes[-1].subdivided())
+        rows = refinement_study(meshes, **kw)
+        result = rows[-1].result
+    else:
+        result = added_mass(hull, **kw)
+    outputs = []
+    if write is not None:
+        from auvkit.hydro.vehicle_file import update_vehicle_file, with_added_mass
+
+        dest, _ = update_vehicle_file(write, base, lambda d: with_added_mass(d, result.matrix))
+        outputs.append(str(dest))
+    analytic = None
+    if sphere is not None:
+        analytic = 0.5 * rho * 4.0 / 3.0 * np.pi * sphere**3
+    if json_out:
+        out = {**result.as_dict(), "source": source, "written": outputs}
+        if rows:
+            out["refinement"] = [r.as_dict() for r in rows]
+        if analytic is not None:
+            out["analytic_translation"] = analytic
+        print_json(out)
+        return
+    console.print(
+        f"[bold]{source}[/]: {result.panels} panels, rho {rho} kg/m^3, rotation centre {rc.tolist()} m, "
+        f"solve {result.solve_time:.2f} s"
+    )
+    if result.mesh.flipped_faces:
+        console.print(
+            f"[yellow]normals fixed:[/] {result.mesh.flipped_faces} faces re-oriented "
+            f"({result.mesh.inverted_bodies} inverted bodies)"
+        )
+    console.print(_matrix_table(result.matrix, "M_A, symmetric part (kg, kg m, kg m^2)"))
+    console.print(
+        f"raw matrix asymmetry: max |M_A - M_A^T| = {result.asymmetry:.3g}, "
+        f"relative {result.relative_asymmetry:.2e}"
+    )
+    if analytic is not None:
+        d = np.diag(result.matrix)
+        console.print(
+            f"analytic sphere 1/2 rho V = {analytic:.6g} kg; relative error surge/sway/heave "
+            + ", ".join(f"{x / analytic - 1:+.3%}" for x in d[:3])
+        )
+    if rows:
+        rel = convergence_table(rows)
+        t = Table(
+            "level",
+            "panels",
+            *(f"{d}" for d in _DOF),
+            "time (s)",
+            title="refinement: diagonal of M_A (change from the finest level)",
+        )
+        for r, c in zip(rows, rel, strict=True):
+            dg = np.diag(r.result.matrix)
+            t.add_row(
+                str(r.level),
+                str(r.result.panels),
+                *(f"{x:.4g} ({y:+.2%})" for x, y in zip(dg, c, strict=True)),
+                f"{r.result.solve_time:.2f}",
+            )
+        console.print(t)
+    for o in outputs:
+        _written(Path(o))
+
+
+@app.command("drag")
+@user_errors
+def drag_cmd(
+    mesh: Path = typer.Argument(None, help="closed hull mesh (STL/OBJ/PLY)"),
+    paper_vehicle: bool = typer.Option(False, "--paper-vehicle", help="use the generated paper-vehicle mesh"),
+    cell: float = typer.Option(0.025, "--cell", help="cell size (m) of the paper-vehicle mesh"),
+    cd: str = typer.Option("1.0", "--cd", help="drag coefficient, or six comma-separated (surge..yaw)"),
+    rho: float = typer.Option(1025.0, "--rho", help="fluid density (kg/m^3)"),
+    center: str = typer.Option(None, "--center", help="rotation centre x,y,z (m)"),
+    write: Path = _WRITE,
+    base: str = _BASE,
+    json_out: bool = _JSON,
+) -> None:
+    """Quadratic damping 1/2 rho C_d A from the mesh's projected areas (paper eq. 11)."""
+    from auvkit.hydro import empirical_drag
+    from auvkit.hydro.mesh import HullMesh
+
+    hull, source = _hull(mesh, paper_vehicle, None, cell, 0, "drag")
+    est = empirical_drag(
+        hull if isinstance(hull, HullMesh) else HullMesh.from_trimesh(hull),
+        cd=_cd(cd),
+        rho=rho,
+        center=_vec3(center, "--center"),
+        source=source,
+    )
+    outputs = []
+    if write is not None:
+        from auvkit.hydro.vehicle_file import update_vehicle_file, with_quadratic_damping
+
+        dest, _ = update_vehicle_file(write, base, lambda d: with_quadratic_damping(d, est.quadratic))
+        outputs.append(str(dest))
+    if json_out:
+        print_json({**est.as_dict(), "source": source, "written": outputs})
+        return
+    t = Table(
+        "DOF", "C_d", "area (m^2) / moment (m^5)", "D_q", "unit", title=f"eq. (11) drag estimate: {source}"
+    )
+    geo = list(est.areas) + list(est.moments)
+    for i, d in enumerate(_DOF):
+        t.add_row(
+            d,
+            f"{est.cd[i]:.3g}",
+            f"{geo[i]:.4g}",
+            f"{est.quadratic[i]:.4g}",
+            "N s^2/m^2" if i < 3 else "N m s^2/rad^2",
+        )
+    console.print(t)
+    for o in outputs:
+        _written(Path(o))
+
+
+@app.command("mesh")
+@user_errors
+def mesh_cmd(
+    out: Path = typer.Argument(..., help="file to write (.stl, .obj, .ply)"),
+    cell: float = typer.Option(0.025, "--cell", help="surface-nets cell size (m)"),
+    json_out: bool = _JSON,
+) -> None:
+    """Write the generated closed mesh of the representative paper vehicle (Table 1 size)."""
+    from auvkit.hydro import checked_mesh, paper_vehicle_mesh
+    from auvkit.io.atomic import atomic_path
+
+    suffix = out.suffix.lower().lstrip(".")
+    if suffix not in ("stl", "obj", "ply"):
+        raise ConfigError(f"{out}: unsupported mesh format {out.suffix!r} (use .stl, .obj or .ply)")
+    hull = paper_vehicle_mesh(cell)
+    _, report = checked_mesh(hull, "paper vehicle mesh")
+    with atomic_path(out) as tmp:
+        hull.to_trimesh().export(str(tmp), file_type=suffix)
+    if json_out:
+        print_json({**report.as_dict(), "written": str(out), "bounds": hull.bounds()})
+        return
+    b = hull.bounds()
+    console.print(
+        f"wrote {out}: {report.faces} quads ({2 * report.faces} triangles in the file), volume "
+        f"{report.volume:.5g} m^3, size {' x '.join(f'{x:.3f}' for x in b[1] - b[0])} m"
+    )
+
+
+@app.command("build")
+@user_errors
+def build_cmd(
+    out: Path = typer.Argument(..., help="vehicle file to write (TOML)"),
+    mesh: Path = typer.Option(None, "--mesh", help="closed hull mesh; default: the generated paper vehicle"),
+    components: Path = typer.Option(None, "--components", help="TOML components file (mass distribution)"),
+    mass: float = typer.Option(None, "--mass", help="total mass (kg), uniform over the mesh"),
+    density: float = typer.Option(None, "--density", help="density (kg/m^3), uniform over the mesh"),
+    cell: float = typer.Option(0.025, "--cell", help="cell size (m) of the generated paper mesh"),
+    rho: float = typer.Option(1023.0, "--rho", help="fluid density (kg/m^3), paper Table 3"),
+    cd: str = typer.Option("1.0", "--cd", help="drag coefficient(s) for eq. (11)"),
+    damping_csv: list[Path] = typer.Option(
+        None, "--damping-csv", help="fit these CSVs for damping (repeatable)"
+    ),
+    neutral: bool = typer.Option(
+        True, "--neutral/--mesh-buoyancy", help="B = W (paper), or B = rho g V of the mesh"
+    ),
+    template: str = typer.Option(
+        "bandara", "--template", help="vehicle whose thrusters and envelope are copied"
+    ),
+    name: str = typer.Option("from-geometry", "--name", help="name of the new vehicle"),
+    json_out: bool = _JSON,
+) -> None:
+    """Whole chain: mesh -> mass properties, added mass, drag -> vehicle file; compared with eqs. 17-18."""
+    from auvkit.hydro import build_vehicle, compare_with, fit_damping_csv, load_components, load_mesh
+    from auvkit.model.loader import save_vehicle_config
+
+    fits = {}
+    for p in damping_csv or []:
+        fits.update(fit_damping_csv(p, nonneg=True))
+    hull = load_mesh(mesh) if mesh is not None else None
+    comps = load_components(components) if components is not None else None
+    res = build_vehicle(
+        mesh=hull,
+        components=comps,
+        mass=mass,
+        density=density,
+        cell=cell,
+        rho=rho,
+        cd=_cd(cd),
+        neutral=neutral,
+        fits=fits,
+        template=template,
+        name=name,
+        source=str(mesh) if mesh is not None else "paper vehicle mesh",
+    )
+    save_vehicle_config(res.config, out)
+    rows = compare_with(res.config)
+    if json_out:
+        print_json({**res.as_dict(), "comparison": rows, "written": str(out)})
+        return
+    console.print(f"[bold]{res.config.description}[/]")
+    console.print(
+        f"displaced volume {res.mass.volume:.5g} m^3 (rho g V = {res.mass.buoyancy(rho):.4g} N vs weight "
+        f"{res.mass.mass * 9.81:.4g} N; buoyancy written: {'neutral, B = W' if neutral else 'rho g V'}), "
+        f"added-mass solve {res.added.solve_time:.2f} s, raw asymmetry {res.added.relative_asymmetry:.2e}"
+    )
+    t = Table(
+        "quantity",
+        "built",
+        "bandara (paper eqs. 17-18, Table 6)",
+        "built / paper",
+        "unit",
+        title="vehicle from geometry vs the paper's CAD/CFD values",
+    )
+    for r in rows:
+        t.add_row(
+            r["quantity"],
+            f"{r['built']:.4g}",
+            f"{r['reference']:.4g}",
+            "-" if r["ratio"] is None else f"{r['ratio']:.2f}",
+            r["unit"],
+        )
+    console.print(t)
+    _written(out)
