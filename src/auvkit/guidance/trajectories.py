@@ -393,6 +393,33 @@ class Trajectory(ReferenceProvider):
                     "derivative (paper, note under eq. 44)"
                 )
 
+        def jumps(name: str, f: Callable[[Reference], np.ndarray]) -> None:
+            # bisect the intervals with the largest steps: a continuous function's step shrinks
+            # with the interval, a jump's does not
+            full = np.array([f(r) for r in refs])
+            steps = np.max(np.abs(np.diff(full, axis=0)), axis=1)
+            scale = np.max(np.abs(full)) + 1e-300
+            for k in np.argsort(steps)[::-1][:3]:
+                if steps[k] <= 1e-3 * scale:
+                    break
+                lo, hi = float(t[k]), float(t[k + 1])
+                f_lo, f_hi = full[k], full[k + 1]
+                for _ in range(30):
+                    mid = 0.5 * (lo + hi)
+                    f_mid = f(self.at(mid))
+                    if np.max(np.abs(f_mid - f_lo)) >= np.max(np.abs(f_hi - f_mid)):
+                        hi, f_hi = mid, f_mid
+                    else:
+                        lo, f_lo = mid, f_mid
+                step = float(np.max(np.abs(f_hi - f_lo)))
+                if step > 0.25 * steps[k]:
+                    raise TrajectoryError(
+                        f"trajectory is not C2 near t = {lo:.6g} s: the {name} jumps by {step:.3g}; a "
+                        "reference needs a continuous second derivative (paper, note under eq. 44)"
+                    )
+
+        jumps("acceleration", lambda r: r.acceleration)
+        jumps("angular acceleration", lambda r: r.angular_acceleration)
         check("position", lambda r: r.position, lambda r: r.velocity)
         check("velocity", lambda r: r.velocity, lambda r: r.acceleration)
         check("angular velocity", lambda r: r.angular_velocity, lambda r: r.angular_acceleration)
