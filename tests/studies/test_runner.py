@@ -181,3 +181,54 @@ def test_cli_sweep_bad_input_exit_2_one_line(small_text, tmp_path):
     good.write_text(small_text)
     r = CliRunner().invoke(app, ["sweep", str(good), "-o", str(out), "--scheduler", "tcp://127.0.0.1:1", "-q"])
     assert r.exit_code == 2 and "cannot connect" in r.output
+
+
+CIRCLE = {
+    "study": {"name": "circle-small", "runs": 4, "seed": 3, "chunk_runs": 2},
+    "simulation": {"t_final": 6.0, "dt": 0.02, "log_interval": 0.1},
+    "controller": {"type": "adaptive", "tau_max": [100.0, 100.0, 100.0, 20.0, 20.0]},
+    "reference": {"type": "circle"},
+    "initial": {"on_reference": True},
+    "uncertainty": {"added_mass": 0.3, "damping": 0.5,
+                    "current_speed": {"dist": "uniform", "low": 0.0, "high": 0.2},
+                    "current_direction_deg": {"dist": "uniform", "low": 0.0, "high": 360.0},
+                    "initial_position": {"dist": "normal", "mean": 0.0, "std": 0.05}},
+    "metrics": {"settling_band": 0.05, "max_rms_error": 0.05, "window_start": 3.0},
+}
+
+
+def test_a_study_run_is_the_single_run_simulation():
+    """Run 2 of an adaptive circle study equals simulate() of its sampled plant, bit for bit."""
+    import copy
+
+    from auvkit.sim import simulate
+
+    cfg = parse_study(copy.deepcopy(CIRCLE))
+    chunk = run_chunk(cfg, 0, 4)
+    setup = montecarlo.prepare(cfg)
+    s = sample_run(cfg, 2)
+    plant = setup.vehicle.scaled(mass=s.mass, added_mass=s.added_mass, linear_damping=s.damping,
+                                 quadratic_damping=s.damping)
+    z0 = montecarlo._initial_state(setup, s)
+    ref = simulate(plant, setup.controller, t_final=6.0, dt=0.02, x0=z0[:13], current=s.current,
+                   engine="compiled")
+    stride = cfg.simulation.stride
+    assert np.array_equal(chunk.position[2], ref.x[::stride, :3].astype(np.float32))
+    rp, _ = setup.reference.pose(ref.t[::stride])
+    err = np.linalg.norm(ref.x[::stride, :3] - rp, axis=1)
+    assert np.allclose(chunk.error[2], err, rtol=1e-6, atol=1e-9)
+    assert chunk.columns["status"][2] == "ok"
+    assert chunk.columns["final_position_error"][2] == pytest.approx(err[-1], rel=1e-12)
+
+
+def test_shipped_circle_study_runs_quickly_when_shortened(tmp_path):
+    from auvkit.studies.config import load_study
+
+    cfg = load_study("circle-uncertainty").with_runs(6)
+    cfg = cfg.model_copy(update={"simulation": cfg.simulation.model_copy(update={"t_final": 8.0}),
+                                 "metrics": cfg.metrics.model_copy(update={"window_start": 4.0})})
+    res = run_study(cfg, tmp_path / "c")
+    assert res.stats["finished"] == 6
+    assert res.stats["metrics"]["rms_position_error"]["p50"] < 0.05
+    for p in res.figures.values():
+        assert p.stat().st_size > 10_000

@@ -22,7 +22,11 @@ from auvkit.errors import ConfigError
 from auvkit.model.config import format_validation_error
 
 __all__ = [
+    "AdaptiveConfig",
+    "CircleConfig",
     "ControllerConfig",
+    "HoldConfig",
+    "PDConfig",
     "Distribution",
     "InitialConfig",
     "MetricsConfig",
@@ -134,11 +138,18 @@ class SimulationConfig(_Strict):
         return max(1, int(round(self.log_interval / self.dt)))
 
 
-class ControllerConfig(_Strict):
-    """``[controller]``: the control law and its gains.
+def _gains_ok(v: list[float]) -> list[float]:
+    if any(not math.isfinite(g) or g < 0 for g in v):
+        raise ValueError("gains must be finite and >= 0")
+    return v
 
-    ``pd``: pose-holding/tracking PD with quaternion attitude error (``kp``, ``kd``), the
-    restoring forces of the *nominal* vehicle compensated when ``restoring_compensation``.
+
+class PDConfig(_Strict):
+    """``[controller] type = "pd"``: PD with quaternion attitude error towards the reference pose.
+
+    ``kp`` (N/m, N m per unit quaternion vector) and ``kd`` (N s/m, N m s/rad); the restoring
+    forces of the *nominal* vehicle are compensated when ``restoring_compensation``. Only for
+    a ``hold`` reference.
     """
 
     type: Literal["pd"] = "pd"
@@ -149,25 +160,91 @@ class ControllerConfig(_Strict):
     @field_validator("kp", "kd")
     @classmethod
     def _gains(cls, v: list[float]) -> list[float]:
-        if any(not math.isfinite(g) or g < 0 for g in v):
-            raise ValueError("gains must be finite and >= 0")
-        return v
+        return _gains_ok(v)
 
 
-class ReferenceConfig(_Strict):
-    """``[reference]``: what the vehicle should do.
+_DOFS = Literal["surge", "sway", "heave", "roll", "pitch", "yaw"]
 
-    ``hold``: hold ``position`` (m, NED) at ``attitude_deg`` (roll, pitch, yaw in degrees).
+
+class AdaptiveConfig(_Strict):
+    """``[controller] type = "adaptive"``: the adaptive tracking controller (paper eqs. 19-25).
+
+    The regressor's unknown parameters follow the model structure over ``dofs`` (diagonal
+    masses, and linear/quadratic damping as chosen); theta_hat(0) is the *nominal* vehicle's
+    value, so under uncertainty the controller starts wrong and adapts. ``kd`` (N s/m,
+    N m s/rad) and ``lam`` (1/s) per DOF; ``gamma`` one value or one per parameter;
+    ``tau_max`` (N, N m) per DOF saturates the command. The defaults are the paper's Table 6.
     """
+
+    type: Literal["adaptive"] = "adaptive"
+    dofs: list[_DOFS] = Field(default=["surge", "sway", "heave", "pitch", "yaw"], min_length=1, max_length=6)
+    regressor: Literal["desired", "reference"] = "desired"
+    linear_damping: bool = False
+    quadratic_damping: bool = True
+    kd: list[float] = [10.0, 15.0, 40.0, 10.0, 10.0]
+    lam: list[float] = [45.0, 15.0, 20.0, 20.0, 20.0]
+    gamma: list[float] | float = [170.0, 15.0, 30.0, 20.0, 30.0, 20.0, 10.0, 10.0, 10.0, 10.0]
+    tau_max: list[float] | None = None
+    adapt: bool = True
+    sigma: float = Field(default=0.0, ge=0)
+    dead_zone: float = Field(default=0.0, ge=0)
+
+    @model_validator(mode="after")
+    def _check(self) -> AdaptiveConfig:
+        n = len(self.dofs)
+        if len(set(self.dofs)) != n:
+            raise ValueError("dofs has duplicates")
+        for name in ("kd", "lam") + (("tau_max",) if self.tau_max is not None else ()):
+            v = getattr(self, name)
+            if len(v) != n:
+                raise ValueError(f"{name} needs one value per DOF ({n}), got {len(v)}")
+            _gains_ok(v)
+        if any(g <= 0 for g in self.kd):
+            raise ValueError("kd must be > 0")
+        g = [self.gamma] if isinstance(self.gamma, float | int) else self.gamma
+        _gains_ok(list(g))
+        return self
+
+
+ControllerConfig = Annotated[PDConfig | AdaptiveConfig, Field(discriminator="type")]
+
+
+class HoldConfig(_Strict):
+    """``[reference] type = "hold"``: hold ``position`` (m, NED) at ``attitude_deg`` (roll, pitch, yaw)."""
 
     type: Literal["hold"] = "hold"
     position: Vec3 = [0.0, 0.0, 0.0]
     attitude_deg: Vec3 = [0.0, 0.0, 0.0]
 
 
-class InitialConfig(_Strict):
-    """``[initial]``: the nominal initial state (m, degrees, m/s and rad/s)."""
+class CircleConfig(_Strict):
+    """``[reference] type = "circle"``: the paper's circle (eq. 44) by default.
 
+    x = c_x + R sin(w t + phi), y = c_y + R cos(w t + phi), z = c_z + h sin(w t + phi), with
+    ``radius`` R (m), ``omega`` w (rad/s), ``heave_amplitude`` h (m), ``center`` c (m),
+    ``phase_deg`` phi and a constant attitude ``attitude_deg`` (eq. 44: pitch 45, yaw 30).
+    """
+
+    type: Literal["circle"] = "circle"
+    radius: float = Field(default=5.0, gt=0)
+    omega: float = 0.02
+    heave_amplitude: float = 0.5
+    center: Vec3 = [0.0, 0.0, 0.0]
+    phase_deg: float = 0.0
+    attitude_deg: Vec3 = [0.0, 45.0, 30.0]
+
+
+ReferenceConfig = Annotated[HoldConfig | CircleConfig, Field(discriminator="type")]
+
+
+class InitialConfig(_Strict):
+    """``[initial]``: the nominal initial state (m, degrees, m/s and rad/s).
+
+    With ``on_reference = true`` the run starts on the reference at t = 0 (its pose and body
+    velocity); ``position``, ``attitude_deg`` and ``velocity`` are then ignored.
+    """
+
+    on_reference: bool = False
     position: Vec3 = [0.0, 0.0, 0.0]
     attitude_deg: Vec3 = [0.0, 0.0, 0.0]
     velocity: Vec6 = [0.0] * 6
@@ -251,8 +328,8 @@ class StudyConfig(_Strict):
     study: StudyInfo
     vehicle: VehicleRef = VehicleRef()
     simulation: SimulationConfig
-    controller: ControllerConfig = ControllerConfig()
-    reference: ReferenceConfig = ReferenceConfig()
+    controller: ControllerConfig = PDConfig()
+    reference: ReferenceConfig = HoldConfig()
     initial: InitialConfig = InitialConfig()
     uncertainty: UncertaintyConfig = UncertaintyConfig()
     metrics: MetricsConfig = MetricsConfig()
@@ -262,6 +339,8 @@ class StudyConfig(_Strict):
         ws = self.metrics.window_start
         if ws is not None and ws >= self.simulation.t_final:
             raise ValueError(f"metrics.window_start = {ws} s is not before simulation.t_final")
+        if self.controller.type == "pd" and self.reference.type != "hold":
+            raise ValueError("controller.type = 'pd' holds a pose: it needs reference.type = 'hold'")
         return self
 
     @property
@@ -294,7 +373,24 @@ def parse_study(data: dict[str, Any], source: str = "<study>") -> StudyConfig:
     try:
         return StudyConfig.model_validate(data)
     except ValidationError as exc:
-        raise ConfigError(format_validation_error(exc, source)) from None
+        raise ConfigError(_format(exc, source)) from None
+
+
+_TAGS = {"controller": ("pd", "adaptive"), "reference": ("hold", "circle")}
+
+
+def _format(exc: ValidationError, source: str) -> str:
+    """One line ``source: field.path: problem``, without pydantic's union tags in the path."""
+    err = exc.errors()[0]
+    loc = [str(p) for p in err["loc"]]
+    if len(loc) >= 2 and loc[0] in _TAGS and loc[1] in _TAGS[loc[0]]:
+        del loc[1]
+    if err["type"] == "union_tag_invalid" and loc:
+        tags = _TAGS.get(loc[0], ())
+        return f"{source}: {'.'.join(loc)}.type: must be one of {', '.join(map(repr, tags))}"
+    one = format_validation_error(exc, source)
+    rest = one.split(": ", 2)[-1] if one.count(": ") >= 2 else one
+    return f"{source}: {'.'.join(loc) or '(file)'}: {rest}"
 
 
 def load_study(name_or_path: str | Path) -> StudyConfig:

@@ -28,6 +28,7 @@ __all__ = [
     "DOF",
     "ChunkResult",
     "HoldReference",
+    "TrajectoryReference",
     "log_grid",
     "RunSample",
     "StudySetup",
@@ -55,19 +56,58 @@ class HoldReference:
         return np.tile(self.position, (t.shape[0], 1)), np.tile(self.quaternion, (t.shape[0], 1))
 
 
-def _reference(cfg: StudyConfig) -> HoldReference:
+@dataclass(frozen=True, eq=False)
+class TrajectoryReference:
+    """A :class:`auvkit.guidance.Trajectory` evaluated on time grids (for metrics and figures)."""
+
+    trajectory: Any
+
+    def pose(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """((m, 3) positions (m), (m, 4) quaternions) at times ``t`` (s)."""
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        refs = [self.trajectory.at(float(ti)) for ti in t]
+        return (np.array([r.position for r in refs]).reshape(-1, 3),
+                np.array([r.quaternion for r in refs]).reshape(-1, 4))
+
+
+def _reference(cfg: StudyConfig) -> HoldReference | TrajectoryReference:
     r = cfg.reference
-    q = euler_to_quat(*np.radians(r.attitude_deg))
-    return HoldReference(np.asarray(r.position, dtype=float), np.asarray(q, dtype=float))
+    if r.type == "hold":
+        q = euler_to_quat(*np.radians(r.attitude_deg))
+        return HoldReference(np.asarray(r.position, dtype=float), np.asarray(q, dtype=float))
+    from auvkit.guidance import Circle
+
+    circle = Circle(radius=r.radius, omega=r.omega, heave_amplitude=r.heave_amplitude, center=r.center,
+                    phase=math.radians(r.phase_deg), attitude=tuple(np.radians(r.attitude_deg)))
+    return TrajectoryReference(circle)
 
 
-def _controller(cfg: StudyConfig, nominal: Vehicle, ref: HoldReference) -> Controller:
-    from auvkit.control.pd import PoseHoldPD
-
+def _controller(cfg: StudyConfig, nominal: Vehicle, ref: HoldReference | TrajectoryReference) -> Controller:
     c = cfg.controller
-    return PoseHoldPD(
-        kp=np.asarray(c.kp), kd=np.asarray(c.kd), position=ref.position, quaternion=ref.quaternion,
-        vehicle=nominal if c.restoring_compensation else None,
+    if c.type == "pd":
+        from auvkit.control.pd import PoseHoldPD
+
+        assert isinstance(ref, HoldReference)
+        return PoseHoldPD(
+            kp=np.asarray(c.kp), kd=np.asarray(c.kd), position=ref.position, quaternion=ref.quaternion,
+            vehicle=nominal if c.restoring_compensation else None,
+        )
+    from auvkit.control import AdaptiveTrackingController, RegressorTerms
+    from auvkit.guidance import ConstantPose
+
+    traj = ref.trajectory if isinstance(ref, TrajectoryReference) else ConstantPose(ref.position, ref.quaternion)
+    terms = RegressorTerms.from_model(tuple(c.dofs), linear_damping=c.linear_damping,
+                                      quadratic_damping=c.quadratic_damping)
+    gamma = c.gamma if isinstance(c.gamma, float | int) else np.asarray(c.gamma, dtype=float)
+    if not isinstance(gamma, float | int) and gamma.shape[0] != terms.n:
+        raise ConfigError(
+            f"controller.gamma: needs one value or one per parameter ({terms.n}: {', '.join(terms.names)}), "
+            f"got {gamma.shape[0]}"
+        )
+    return AdaptiveTrackingController(
+        traj, terms, kd=c.kd, lam=c.lam, gamma=gamma, theta0=terms.values(nominal), regressor=c.regressor,
+        adapt=c.adapt, sigma=c.sigma, dead_zone=c.dead_zone, tau_max=c.tau_max,
+        lyapunov_mass=nominal.mass_matrix(),
     )
 
 
@@ -79,8 +119,11 @@ class StudySetup:
     cfg: StudyConfig
     vehicle: Vehicle
     controller: Controller
-    reference: HoldReference
+    reference: HoldReference | TrajectoryReference
     bounds: Bounds
+    ref_position: np.ndarray  # (m, 3) the reference on the log grid (m)
+    ref_quaternion: np.ndarray  # (m, 4)
+    ref_start: np.ndarray  # (13,) the reference state at t = 0 [p, q, nu_d]
 
 
 def prepare(cfg: StudyConfig, vehicle: Vehicle | None = None) -> StudySetup:
@@ -94,7 +137,13 @@ def prepare(cfg: StudyConfig, vehicle: Vehicle | None = None) -> StudySetup:
     ctrl = _controller(cfg, vehicle, ref)
     if ctrl.compiled_spec() is None:
         raise ConfigError(f"controller.type = {cfg.controller.type!r} has no compiled twin; studies need one")
-    return StudySetup(cfg, vehicle, ctrl, ref, Bounds.for_vehicle(vehicle))
+    rp, rq = ref.pose(log_grid(cfg))
+    if isinstance(ref, TrajectoryReference):
+        r0 = ref.trajectory.at(0.0)
+        start = make_state(r0.position, r0.quaternion, r0.body_velocity)
+    else:
+        start = make_state(ref.position, ref.quaternion)
+    return StudySetup(cfg, vehicle, ctrl, ref, Bounds.for_vehicle(vehicle), rp, rq, start)
 
 
 def run_keys(seed: int, indices: np.ndarray | list[int]) -> np.ndarray:
@@ -183,9 +232,16 @@ def sample_run(cfg: StudyConfig, index: int) -> RunSample:
 
 
 def _initial_state(setup: StudySetup, s: RunSample) -> np.ndarray:
+    from auvkit.model.kinematics import quat_mul
+
     ini = setup.cfg.initial
-    x0 = make_state(np.asarray(ini.position) + s.position_offset,
-                    np.radians(np.asarray(ini.attitude_deg) + s.attitude_offset_deg), ini.velocity)
+    if ini.on_reference:
+        x = setup.ref_start
+        dq = euler_to_quat(*np.radians(s.attitude_offset_deg))
+        x0 = make_state(x[0:3] + s.position_offset, quat_mul(x[3:7], dq), x[7:13])
+    else:
+        x0 = make_state(np.asarray(ini.position) + s.position_offset,
+                        np.radians(np.asarray(ini.attitude_deg) + s.attitude_offset_deg), ini.velocity)
     return np.concatenate([x0, setup.controller.initial_state()])
 
 
@@ -232,7 +288,7 @@ _METRIC_NAMES = (
 
 def _metrics(setup: StudySetup, t: np.ndarray, z: np.ndarray, tau: np.ndarray, finished: bool) -> dict[str, float]:
     cfg = setup.cfg
-    rp, rq = setup.reference.pose(t)
+    rp, rq = setup.ref_position[: t.shape[0]], setup.ref_quaternion[: t.shape[0]]
     e_pos, e_att = tracking_errors(z[:, L.POS : L.POS + 3], z[:, L.QUAT : L.QUAT + 4], rp, rq)
     win = t >= cfg.window_start
     if not win.any():
@@ -366,8 +422,7 @@ def run_chunk(cfg: StudyConfig, start: int, stop: int, *, parallel: bool = True,
                 finished and math.isfinite(row["settling_time"])
                 and row["rms_position_error"] <= cfg.metrics.max_rms_error
             )
-            rp, rq = setup.reference.pose(tj)
-            e_pos, _ = tracking_errors(zj[:, 0:3], zj[:, 3:7], rp, rq)
+            e_pos, _ = tracking_errors(zj[:, 0:3], zj[:, 3:7], setup.ref_position[:nr], setup.ref_quaternion[:nr])
             err[local, :nr] = e_pos
             pos[local, :nr] = zj[:, 0:3]
     cols: dict[str, list[Any]] = {}
