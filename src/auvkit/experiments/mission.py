@@ -1,0 +1,613 @@
+"""Paper Sec. 5.3: the waypoint mission with optimal thrust allocation (Figs. 16-22, Table 7).
+
+The vehicle starts at A = (-8, -8, -2) and visits the six set-points of Table 7. The set-point
+guidance of eqs. (45)-(50) (corrected, :mod:`auvkit.guidance.waypoints`) gives u_d and the
+attitude; the 4-DOF adaptive controller (surge, roll, pitch, yaw; :mod:`auvkit.control.adaptive`)
+computes the wrench from a model 20-30 % off the true plant; the constrained allocator
+(:mod:`auvkit.allocation`) drives the six thrusters within 50 N forward / 40 N reverse. The
+same mission is flown with line-of-sight guidance for comparison (issue 5, part 6).
+
+Everything the paper leaves open (gains, uncertainty, acceptance radius, step) is in the
+shipped scenario ``auvkit/sim/scenarios/mission.toml``; docs/guidance.md explains the choices.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from collections.abc import Sequence
+from dataclasses import dataclass, field, replace
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from auvkit.errors import ConfigError
+from auvkit.experiments.base import Claim, ExperimentOutput, Progress
+
+__all__ = [
+    "MissionConfig",
+    "build_mission",
+    "load_mission",
+    "mission_metrics",
+    "run",
+    "run_mission",
+    "run_mission_only",
+]
+
+NAME = "mission"
+
+
+# ---- configuration ---------------------------------------------------------------------------
+@dataclass(frozen=True)
+class MissionConfig:
+    """The mission scenario (units: m, s, rad; see ``sim/scenarios/mission.toml``)."""
+
+    vehicle: str
+    t_final: float
+    dt: float
+    start: tuple[float, float, float]
+    attitude: tuple[float, float, float]
+    uncertainty: dict[str, float]
+    dofs: tuple[str, ...]
+    kd: tuple[float, ...]
+    lam: tuple[float, ...]
+    gamma: float
+    regressor: str
+    guidance: str
+    waypoints: tuple[tuple[float, float, float], ...]
+    k: float
+    max_speed: float
+    acceptance_radius: float
+    theta_max: float
+    speed_law: str
+    lookahead: float
+    limits: bool
+    failures: tuple[tuple[str, float], ...] = field(default_factory=tuple)
+    source: str = "mission.toml"
+
+    def with_(self, **changes: Any) -> MissionConfig:
+        """A copy with fields changed."""
+        return replace(self, **changes)
+
+
+def _get(d: dict[str, Any], key: str, where: str) -> Any:
+    if key not in d:
+        raise ConfigError(f"{where}: missing '{key}'")
+    return d[key]
+
+
+def _floats(v: Any, n: int | None, where: str) -> tuple[float, ...]:
+    try:
+        arr = np.asarray(v, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        raise ConfigError(f"{where}: expected numbers, got {v!r}") from None
+    if (n is not None and arr.shape != (n,)) or not np.all(np.isfinite(arr)):
+        raise ConfigError(f"{where}: expected {n or 'some'} finite numbers, got {v!r}")
+    return tuple(float(x) for x in arr)
+
+
+def mission_from_dict(d: dict[str, Any], source: str = "<mission>") -> MissionConfig:
+    """Validate a mission mapping (the TOML layout of ``mission.toml``)."""
+    ini = _get(d, "initial", source)
+    pl = d.get("plant", {})
+    c = _get(d, "controller", source)
+    g = _get(d, "guidance", source)
+    a = d.get("actuator", {})
+    wps = _get(g, "waypoints", f"{source} [guidance]")
+    if not isinstance(wps, list) or not wps:
+        raise ConfigError(f"{source} [guidance] waypoints: a non-empty list of [x, y, z] is needed")
+    waypoints = tuple(_floats(w, 3, f"{source} [guidance] waypoint {i + 1}") for i, w in enumerate(wps))
+    failures = []
+    for i, f in enumerate(a.get("failures", [])):
+        if not isinstance(f, dict) or "thruster" not in f or "time" not in f:
+            raise ConfigError(f"{source} [actuator] failures[{i}]: needs thruster = \"name\" and time = s")
+        failures.append((str(f["thruster"]), _floats(f["time"], 1, f"{source} [actuator] failures[{i}]")[0]))
+    dofs = tuple(str(x) for x in c.get("dofs", ("surge", "roll", "pitch", "yaw")))
+    where_g = f"{source} [guidance]"
+    kind = str(g.get("type", "waypoints"))
+    if kind not in ("waypoints", "los"):
+        raise ConfigError(f"{source} [guidance] type must be 'waypoints' or 'los', got {kind!r}")
+    cfg = MissionConfig(
+        vehicle=str(d.get("vehicle", "bandara")),
+        t_final=_floats(_get(d, "t_final", source), 1, f"{source} t_final")[0],
+        dt=_floats(d.get("dt", 0.02), 1, f"{source} dt")[0],
+        start=_floats(_get(ini, "position", f"{source} [initial]"), 3, f"{source} [initial] position"),  # type: ignore[arg-type]
+        attitude=_floats(ini.get("attitude", [0, 0, 0]), 3, f"{source} [initial] attitude"),  # type: ignore[arg-type]
+        uncertainty={k: _floats(pl[k], 1, f"{source} [plant] {k}")[0]
+                     for k in ("added_mass", "linear_damping", "quadratic_damping", "mass") if k in pl},
+        dofs=dofs,
+        kd=_floats(_get(c, "kd", f"{source} [controller]"), len(dofs), f"{source} [controller] kd"),
+        lam=_floats(_get(c, "lam", f"{source} [controller]"), len(dofs), f"{source} [controller] lam"),
+        gamma=_floats(c.get("gamma", 0.5), 1, f"{source} [controller] gamma")[0],
+        regressor=str(c.get("regressor", "reference")),
+        guidance=kind,
+        waypoints=waypoints,  # type: ignore[arg-type]
+        k=_floats(g.get("k", 0.2), 1, f"{source} [guidance] k")[0],
+        max_speed=_floats(g.get("max_speed", 0.6), 1, f"{source} [guidance] max_speed")[0],
+        acceptance_radius=_floats(g.get("acceptance_radius", 0.5), 1, f"{where_g} acceptance_radius")[0],
+        theta_max=math.radians(_floats(g.get("theta_max_deg", 45.0), 1, f"{where_g} theta_max_deg")[0]),
+        speed_law=str(g.get("speed_law", "aligned")),
+        lookahead=_floats(g.get("lookahead", 2.0), 1, f"{source} [guidance] lookahead")[0],
+        limits=bool(a.get("limits", True)),
+        failures=tuple(failures),
+        source=source,
+    )
+    if not (cfg.dt > 0 and cfg.t_final > cfg.dt):
+        raise ConfigError(
+            f"{source}: need dt > 0 and t_final > dt, got dt = {cfg.dt}, t_final = {cfg.t_final}"
+        )
+    return cfg
+
+
+def load_mission(path: str | Path | None = None) -> MissionConfig:
+    """Read a mission TOML file; the shipped Sec. 5.3 mission when ``path`` is None."""
+    if path is None:
+        text = resources.files("auvkit.sim.scenarios").joinpath("mission.toml").read_text(encoding="utf-8")
+        source = "mission.toml"
+    else:
+        p = Path(path)
+        if not p.is_file():
+            raise ConfigError(f"{p}: no such mission file")
+        text = p.read_text(encoding="utf-8")
+        source = str(p)
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{source}: not valid TOML: {exc}") from None
+    return mission_from_dict(data, source)
+
+
+# ---- building and running --------------------------------------------------------------------
+@dataclass
+class MissionSetup:
+    """The blocks of one mission run."""
+
+    nominal: Any
+    plant: Any
+    controller: Any
+    guidance: Any
+    allocator: Any
+    x0: np.ndarray
+
+
+def build_mission(cfg: MissionConfig) -> MissionSetup:
+    """Plant (with the uncertainty), controller, guidance and allocator of ``cfg``."""
+    from auvkit.allocation import ThrustAllocator, ThrusterFailure
+    from auvkit.allocation.guided import GuidanceProvider
+    from auvkit.control import AdaptiveTrackingController, RegressorTerms
+    from auvkit.guidance.los import LOSGuidance
+    from auvkit.guidance.waypoints import WaypointGuidance
+    from auvkit.model.loader import load_vehicle
+    from auvkit.sim.state import make_state
+
+    nominal = load_vehicle(cfg.vehicle)
+    plant = nominal.scaled(**cfg.uncertainty)
+    if cfg.guidance == "los":
+        guidance: Any = LOSGuidance(
+            cfg.waypoints, cfg.start, lookahead=cfg.lookahead, k=cfg.k, max_speed=cfg.max_speed,
+            acceptance_radius=cfg.acceptance_radius, theta_max=cfg.theta_max,
+        )
+    else:
+        guidance = WaypointGuidance(
+            cfg.waypoints, k=cfg.k, max_speed=cfg.max_speed, acceptance_radius=cfg.acceptance_radius,
+            theta_max=cfg.theta_max, speed_law=cfg.speed_law,
+        )
+    provider = GuidanceProvider(guidance, cfg.dt)
+    terms = RegressorTerms.for_vehicle(nominal, cfg.dofs)
+    controller = AdaptiveTrackingController(
+        provider, terms, kd=cfg.kd, lam=cfg.lam, gamma=np.full(terms.n, cfg.gamma),
+        theta0=terms.values(nominal), regressor=cfg.regressor, lyapunov_mass=plant.mass_matrix(),
+        theta_true=terms.values(plant),
+    )
+    allocator = ThrustAllocator(
+        nominal, cfg.dofs, limits=cfg.limits,
+        failures=[ThrusterFailure(name, t) for name, t in cfg.failures],
+    )
+    x0 = make_state(cfg.start, cfg.attitude)
+    return MissionSetup(nominal, plant, controller, guidance, allocator, x0)
+
+
+def run_mission(cfg: MissionConfig | None = None, engine: str = "auto") -> Any:
+    """Fly the mission; a :class:`auvkit.sim.SimulationResult` with guidance signals."""
+    from auvkit.allocation.guided import simulate_guided
+
+    cfg = cfg or load_mission()
+    s = build_mission(cfg)
+    res = simulate_guided(s.plant, s.controller, s.guidance, s.allocator, t_final=cfg.t_final, dt=cfg.dt,
+                          x0=s.x0, engine=engine)
+    res.meta["config"] = cfg.source
+    return res
+
+
+# ---- metrics ---------------------------------------------------------------------------------
+def _path_length(p: np.ndarray) -> float:
+    return float(np.sum(np.linalg.norm(np.diff(p, axis=0), axis=1)))
+
+
+def _straight_length(start: Sequence[float], wps: Sequence[Sequence[float]]) -> float:
+    pts = np.vstack([np.asarray(start, dtype=float), np.asarray(wps, dtype=float)])
+    return _path_length(pts)
+
+
+def reach_times(res: Any, n_wp: int) -> list[float | None]:
+    """Time (s) at which each set-point counted as reached (None if never)."""
+    reached = res.signals["reached"]
+    out: list[float | None] = []
+    for i in range(1, n_wp + 1):
+        hit = np.nonzero(reached >= i)[0]
+        out.append(float(res.t[hit[0]]) if hit.size else None)
+    return out
+
+
+def settle_times(res: Any, switches: Sequence[float], dofs: Sequence[int], frac: float = 0.1) -> list[float]:
+    """Per leg, the time after the switch (s) after which every wrench component stays settled.
+
+    A component is settled once its distance from its value at the end of the leg stays below
+    ``frac`` of the largest such distance in the leg (a 10 % band).
+    """
+    t = res.t
+    edges = [float(t[0]), *[s for s in switches if s is not None], float(t[-1])]
+    out = []
+    for a, b in zip(edges[:-1], edges[1:], strict=True):
+        m = (t >= a) & (t < b)
+        if m.sum() < 3:
+            continue
+        tt = t[m]
+        worst = 0.0
+        for j in dofs:
+            y = res.tau_cmd[m, j]
+            d = np.abs(y - y[-1])
+            peak = d.max()
+            if peak <= 1e-9:
+                continue
+            above = np.nonzero(d > frac * peak)[0]
+            ts = tt[above[-1]] - a if above.size else 0.0
+            worst = max(worst, float(ts))
+        out.append(worst)
+    return out
+
+
+def mission_metrics(res: Any, cfg: MissionConfig) -> dict[str, Any]:
+    """The numbers issue 5 names: reach times, path length, peak forces, effort, settling, roll."""
+    n_wp = len(cfg.waypoints)
+    rt = reach_times(res, n_wp)
+    p = res.position
+    dt = float(res.meta.get("dt", cfg.dt))
+    f = res.forces
+    names = res.force_names
+    eul = res.euler
+    t = res.t
+    # roll after the first 10 s (the start from rest excites a transient)
+    late = t >= min(10.0, t[-1])
+    done = rt[-1]
+    path_end = int(np.searchsorted(t, done)) + 1 if done is not None else len(t)
+    hold = t >= done if done is not None else np.zeros_like(t, dtype=bool)
+    effort = np.sum(np.abs(f), axis=0) * dt
+    return {
+        "reach_times_s": rt,
+        "all_reached": all(x is not None for x in rt),
+        "mission_time_s": done,
+        "path_length_m": _path_length(p[:path_end]),
+        "straight_line_length_m": _straight_length(cfg.start, cfg.waypoints),
+        "peak_force_N": {n: float(np.max(np.abs(f[:, i]))) for i, n in enumerate(names)},
+        "thrust_effort_Ns": {n: float(effort[i]) for i, n in enumerate(names)},
+        "thrust_effort_total_Ns": float(effort.sum()),
+        "thrust_energy_N2s": float(np.sum(f * f) * dt),
+        "settle_time_after_switch_s": settle_times(res, rt[:-1], [0, 3, 4, 5]),
+        "roll_max_deg": float(np.degrees(np.max(np.abs(eul[:, 0])))),
+        "roll_max_after_10s_deg": float(np.degrees(np.max(np.abs(eul[late, 0])))),
+        "roll_rms_deg": float(np.degrees(np.sqrt(np.mean(eul[:, 0] ** 2)))),
+        "final_distance_m": float(np.linalg.norm(p[-1] - np.asarray(cfg.waypoints[-1]))),
+        "hold_drift_m": float(np.linalg.norm(p[-1] - p[hold][0])) if hold.any() else None,
+        "allocation": res.meta.get("allocation"),
+        "status": res.status,
+    }
+
+
+# ---- figures ---------------------------------------------------------------------------------
+def _setpoint_series(res: Any, cfg: MissionConfig) -> np.ndarray:
+    idx = np.clip(res.signals["setpoint"].astype(int), 0, len(cfg.waypoints) - 1)
+    return np.asarray(cfg.waypoints)[idx]
+
+
+def _figures(res: Any, los: Any, cfg: MissionConfig, out_dir: Path) -> dict[str, Path]:
+    from auvkit.report.figures import new_figure, save_figure
+
+    out: dict[str, Path] = {}
+    wp = np.asarray(cfg.waypoints)
+    start = np.asarray(cfg.start)
+    p = res.position
+    pl = los.position if los is not None else None
+    t = res.t
+
+    # Fig. 16: the path, xy, xz and 3-D
+    import matplotlib
+
+    matplotlib.use("Agg", force=True)
+    import matplotlib.pyplot as plt
+
+    fig = plt.figure(figsize=(14, 4.6))
+    ax1 = fig.add_subplot(1, 3, 1)
+    ax2 = fig.add_subplot(1, 3, 2)
+    ax3 = fig.add_subplot(1, 3, 3, projection="3d")
+    for ax, (i, j), lab in ((ax1, (0, 1), ("x (m)", "y (m)")), (ax2, (0, 2), ("x (m)", "z (m, down)"))):
+        ax.plot(p[:, i], p[:, j], label="waypoint guidance (eqs. 45-50)")
+        if pl is not None:
+            ax.plot(pl[:, i], pl[:, j], "--", label="LOS guidance")
+        ax.plot(wp[:, i], wp[:, j], "ko", ms=5, label="set-points B (Table 7)")
+        ax.plot(start[i], start[j], "g^", ms=8, label="A (start)")
+        for k, w in enumerate(wp):
+            ax.annotate(str(k + 1), (w[i], w[j]), textcoords="offset points", xytext=(4, 4))
+        ax.set_xlabel(lab[0])
+        ax.set_ylabel(lab[1])
+        ax.grid(True, alpha=0.3)
+    ax2.invert_yaxis()
+    ax1.set_title("(a) xy plane")
+    ax2.set_title("(b) xz plane")
+    ax1.legend(fontsize=7)
+    ax3.plot(p[:, 0], p[:, 1], p[:, 2])
+    if pl is not None:
+        ax3.plot(pl[:, 0], pl[:, 1], pl[:, 2], "--")
+    ax3.scatter(wp[:, 0], wp[:, 1], wp[:, 2], c="k")
+    ax3.scatter([start[0]], [start[1]], [start[2]], c="g", marker="^")
+    ax3.invert_zaxis()
+    ax3.set_xlabel("x (m)")
+    ax3.set_ylabel("y (m)")
+    ax3.set_zlabel("z (m)")
+    ax3.set_title("(c) 3-D")
+    fig.suptitle("Fig. 16: path of the AUV's CG")
+    out["fig16"] = save_figure(fig, out_dir / "fig16.png")
+
+    sp = _setpoint_series(res, cfg)
+    fig, axs = new_figure(3, 1, figsize=(9, 7), sharex=True)
+    for i, lab in enumerate(("x", "y", "z")):
+        axs[i].plot(t, sp[:, i], "k--", label="desired (active set-point)")
+        axs[i].plot(t, p[:, i], label="actual")
+        axs[i].set_ylabel(f"{lab} (m)")
+        axs[i].grid(True, alpha=0.3)
+    axs[0].legend(fontsize=8)
+    axs[-1].set_xlabel("t (s)")
+    fig.suptitle("Fig. 17: desired and actual position (NED)")
+    out["fig17"] = save_figure(fig, out_dir / "fig17.png")
+
+    fig, ax = new_figure(figsize=(9, 4))
+    err = sp - p
+    for i, lab in enumerate(("e1 = x_B - x", "e2 = y_B - y", "e3 = z_B - z")):
+        ax.plot(t, err[:, i], label=lab)
+    ax.plot(t, np.linalg.norm(err, axis=1), "k", lw=1, label="|e|")
+    ax.axhline(cfg.acceptance_radius, color="grey", ls=":", label="acceptance radius")
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("position error (m)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.suptitle("Fig. 18: position error (eq. 45)")
+    out["fig18"] = save_figure(fig, out_dir / "fig18.png")
+
+    eul = np.degrees(res.euler)
+    des = np.degrees(np.column_stack([res.signals["phi_d"], res.signals["theta_d"], res.signals["psi_d"]]))
+    fig, axs = new_figure(3, 1, figsize=(9, 7), sharex=True)
+    for i, lab in enumerate(("roll phi", "pitch theta", "yaw psi")):
+        if i == 2:
+            axs[i].plot(t, np.degrees(np.unwrap(np.radians(des[:, i]))), "k--", label="desired")
+            axs[i].plot(t, np.degrees(np.unwrap(np.radians(eul[:, i]))), label="actual")
+        else:
+            axs[i].plot(t, des[:, i], "k--", label="desired")
+            axs[i].plot(t, eul[:, i], label="actual")
+        axs[i].set_ylabel(f"{lab} (deg)")
+        axs[i].grid(True, alpha=0.3)
+    axs[0].legend(fontsize=8)
+    axs[-1].set_xlabel("t (s)")
+    fig.suptitle("Fig. 19: desired and actual attitude (eqs. 47-50)")
+    out["fig19"] = save_figure(fig, out_dir / "fig19.png")
+
+    fig, ax = new_figure(figsize=(9, 4))
+    e_att = des - eul
+    e_att[:, 2] = (e_att[:, 2] + 180.0) % 360.0 - 180.0
+    for i, lab in enumerate(("phi_d - phi", "theta_d - theta", "psi_d - psi (wrapped)")):
+        ax.plot(t, e_att[:, i], label=lab)
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("attitude error (deg)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.suptitle("Fig. 20: attitude error")
+    out["fig20"] = save_figure(fig, out_dir / "fig20.png")
+
+    fig, axs = new_figure(4, 1, figsize=(9, 8), sharex=True)
+    for k, (j, lab, unit) in enumerate(((0, "X surge", "N"), (3, "K roll", "N m"), (4, "M pitch", "N m"),
+                                        (5, "N yaw", "N m"))):
+        axs[k].plot(t, res.tau_cmd[:, j], label="commanded (controller)")
+        axs[k].plot(t, res.tau[:, j], "--", label="applied (thrusters)")
+        axs[k].set_ylabel(f"{lab} ({unit})")
+        axs[k].grid(True, alpha=0.3)
+    for s in reach_times(res, len(cfg.waypoints))[:-1]:
+        if s is not None:
+            for a in axs:
+                a.axvline(s, color="grey", lw=0.6, ls=":")
+    axs[0].legend(fontsize=8)
+    axs[-1].set_xlabel("t (s)")
+    fig.suptitle("Fig. 21: forces and torques (dotted: set-point switches)")
+    out["fig21"] = save_figure(fig, out_dir / "fig21.png")
+
+    fig, ax = new_figure(figsize=(9, 4.5))
+    for i, n in enumerate(res.force_names):
+        ax.plot(t, res.forces[:, i], label=n)
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("thrust (N)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8, ncol=6)
+    lim = " within 50 N forward / 40 N reverse" if cfg.limits else " (unconstrained)"
+    fig.suptitle(f"Fig. 22: the six thruster forces, allocation{lim}")
+    out["fig22"] = save_figure(fig, out_dir / "fig22.png")
+    return out
+
+
+# ---- claims ----------------------------------------------------------------------------------
+def _gain(cfg: MissionConfig, which: str, dof: str) -> str:
+    vals = getattr(cfg, which)
+    return f"{vals[cfg.dofs.index(dof)]:g}" if dof in cfg.dofs else "-"
+
+
+def _claims(m: dict[str, Any], los_m: dict[str, Any] | None, cfg: MissionConfig) -> list[Claim]:
+    rt = m["reach_times_s"]
+    reached = sum(x is not None for x in rt)
+    claims = [
+        Claim(
+            NAME, "position error converges to zero at each set-point", "converges at each set-point B",
+            f"{reached}/{len(rt)} set-points reached (|e| < {cfg.acceptance_radius:g} m) by "
+            f"t = {m['mission_time_s'] or float('nan'):.1f} s",
+            m["all_reached"],
+            f"the guidance switches at the acceptance radius {cfg.acceptance_radius:g} m "
+            "(the paper gives none); "
+            f"final distance to the last set-point after holding: {m['final_distance_m']:.2f} m "
+            "(sway and heave are not controlled: residual drift)",
+            float(reached), "set-points",
+        )
+    ]
+    st = m["settle_time_after_switch_s"]
+    worst = max(st) if st else float("nan")
+    claims.append(
+        Claim(
+            NAME, "forces and torques settle after each switch", "within ~50 s",
+            f"max {worst:.1f} s (per leg: {', '.join(f'{x:.0f}' for x in st)} s)", bool(worst <= 50.0),
+            "settled = within 10 % of the leg's largest excursion from its end value; our legs last "
+            "10-25 s, so the wrench settles within each leg, before the next switch",
+            worst, "s",
+        )
+    )
+    claims.append(
+        Claim(
+            NAME, "roll stays near zero (self-stabilising)", "roll ~ 0",
+            f"max |phi| {m['roll_max_deg']:.1f} deg, RMS {m['roll_rms_deg']:.2f} deg",
+            bool(m["roll_max_deg"] <= 10.0 and m["roll_rms_deg"] <= 3.0),
+            "criterion: |phi| <= 10 deg throughout and RMS <= 3 deg; roll is controlled "
+            f"(K_D = {_gain(cfg, 'kd', 'roll')}, Lambda = {_gain(cfg, 'lam', 'roll')}) "
+            "and the CB sits 2 cm above the CG (assumed)",
+            m["roll_max_deg"], "deg",
+        )
+    )
+    eff = m["thrust_effort_Ns"]
+    pk = m["peak_force_N"]
+    names = list(eff)
+    surge_n = names[:2]
+    others = names[2:]
+    dom = min(eff[n] for n in surge_n) > max(eff[n] for n in others) and min(pk[n] for n in surge_n) > max(
+        pk[n] for n in others
+    )
+    share = sum(eff[n] for n in surge_n) / max(m["thrust_effort_total_Ns"], 1e-12)
+    claims.append(
+        Claim(
+            NAME, "f1 and f2 (surge thrusters) dominate the thrust", "f1, f2 much higher than the others",
+            f"f1+f2 carry {100 * share:.0f} % of the thrust effort; peaks f1 {pk[names[0]]:.1f} N, "
+            f"f2 {pk[names[1]]:.1f} N, f3-f6 <= {max(pk[n] for n in others):.1f} N",
+            bool(dom), "effort = integral of |f_i| dt; peak = max |f_i|", share, "fraction",
+        )
+    )
+    ratio = m["path_length_m"] / m["straight_line_length_m"]
+    claims.append(
+        Claim(
+            NAME, "path length against the straight line A-B1-...-B6", "an optimal (minimum-time) path",
+            f"{m['path_length_m']:.1f} m vs {m['straight_line_length_m']:.1f} m (x{ratio:.3f})", None,
+            "the paper gives no number; the guidance points the nose at B, so the path is near-straight",
+            ratio, "ratio",
+        )
+    )
+    if los_m is not None:
+        claims.append(
+            Claim(
+                NAME, "LOS guidance on the same mission (not in the paper)", "-",
+                f"time {los_m['mission_time_s'] or float('nan'):.1f} s vs "
+                f"{m['mission_time_s'] or float('nan'):.1f} s; "
+                f"path {los_m['path_length_m']:.1f} m vs {m['path_length_m']:.1f} m",
+                None,
+                "LOS keeps cruise speed through intermediate waypoints (it slows only on the final approach)",
+                los_m["mission_time_s"], "s",
+            )
+        )
+    return claims
+
+
+# ---- entry points ----------------------------------------------------------------------------
+def run_mission_only(out_dir: Path) -> Any:
+    """One run of the shipped mission (waypoint guidance), no figures: the benchmark's unit."""
+    return run_mission(load_mission())
+
+
+def _leg_table(m: dict[str, Any], los_m: dict[str, Any] | None, cfg: MissionConfig) -> list[dict[str, Any]]:
+    rows = []
+    for i, w in enumerate(cfg.waypoints):
+        row: dict[str, Any] = {"set-point": i + 1, "x, y, z (m)": ", ".join(f"{v:g}" for v in w),
+                               "reached, waypoint (s)": m["reach_times_s"][i]}
+        if los_m is not None:
+            row["reached, LOS (s)"] = los_m["reach_times_s"][i]
+        rows.append(row)
+    return rows
+
+
+def run(out_dir: Path, progress: Progress | None = None) -> ExperimentOutput:
+    """Fly the Sec. 5.3 mission with waypoint and LOS guidance; figures 16-22, metrics, claims."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    cfg = load_mission()
+    if progress:
+        progress(0.05, "mission: waypoint guidance")
+    res = run_mission(cfg)
+    if progress:
+        progress(0.35, "mission: line-of-sight guidance")
+    los_cfg = cfg.with_(guidance="los")
+    los = run_mission(los_cfg)
+    if progress:
+        progress(0.55, "mission: unconstrained allocation (eq. 59)")
+    free = run_mission(cfg.with_(limits=False))
+    m = mission_metrics(res, cfg)
+    los_m = mission_metrics(los, los_cfg)
+    free_m = mission_metrics(free, cfg)
+    if progress:
+        progress(0.7, "mission: figures")
+    figures = _figures(res, los, cfg, out_dir)
+    claims = _claims(m, los_m, cfg)
+    claims.append(
+        Claim(
+            NAME, "peak thruster force without limits (eq. 59 unconstrained)", "not stated",
+            f"max {max(free_m['peak_force_N'].values()):.1f} N unconstrained vs "
+            f"{max(m['peak_force_N'].values()):.1f} N with the 50 N / 40 N limits", None,
+            "same gains; the limited run loses "
+            f"{m['allocation']['time_unattained_s']:.1f} s of unattained demand (surge given up first)",
+            max(free_m["peak_force_N"].values()), "N",
+        )
+    )
+    if progress:
+        progress(1.0, "mission: done")
+    comparison = [
+        {"guidance": "waypoint (eqs. 45-50 corrected)", "mission time (s)": m["mission_time_s"],
+         "path length (m)": m["path_length_m"], "straight line (m)": m["straight_line_length_m"],
+         "thrust effort (N s)": m["thrust_effort_total_Ns"]},
+        {"guidance": "line of sight", "mission time (s)": los_m["mission_time_s"],
+         "path length (m)": los_m["path_length_m"], "straight line (m)": los_m["straight_line_length_m"],
+         "thrust effort (N s)": los_m["thrust_effort_total_Ns"]},
+    ]
+    return ExperimentOutput(
+        name=NAME,
+        title="Waypoint mission with optimal thrust allocation (Sec. 5.3, Figs. 16-22)",
+        results={"waypoint": res, "los": los, "unconstrained": free},
+        claims=claims,
+        metrics={"waypoint": m, "los": los_m, "unconstrained": free_m,
+                 "gains": {"dofs": list(cfg.dofs), "kd": list(cfg.kd), "lam": list(cfg.lam),
+                           "gamma": cfg.gamma, "k": cfg.k, "acceptance_radius_m": cfg.acceptance_radius,
+                           "uncertainty": cfg.uncertainty}},
+        figures=figures,
+        tables={"set-points": _leg_table(m, los_m, cfg), "guidance comparison": comparison},
+        notes=[
+            f"Gains are ours (the paper gives none for Sec. 5.3): DOFs {', '.join(cfg.dofs)}, "
+            f"K_D = {cfg.kd}, Lambda = {cfg.lam}, Gamma = {cfg.gamma:g}, k = {cfg.k:g} 1/s; Lambda = 0 on "
+            "surge makes the surge channel a speed loop on u_d.",
+            "Parameter uncertainty (not stated in the paper): the true plant is the nominal vehicle "
+            f"scaled by {cfg.uncertainty}; the controller starts from the nominal parameters.",
+            "Eq. (46) corrected: u_d = sat_0.6(k|e|) max(0, cos(theta_e) cos(psi_e)); eq. (48) corrected: "
+            "theta_d = atan2(-e3, sqrt(e1^2 + e2^2)) (NED, horizontal distance).",
+            "Thrusters limited to 50 N forward / 40 N reverse (assumed, vehicle file); the allocator gives "
+            "up surge before attitude when the demand is not attainable (see docs/allocation.md).",
+            "The guidance is sampled every dt = 0.02 s and held over the RK4 step.",
+        ],
+    )
