@@ -16,21 +16,26 @@ def vehicle():
 
 
 def _pd(vehicle, target=(1.0, -0.5, 0.3)):
-    return PoseHoldPD(kp=[30, 30, 30, 6, 6, 6], kd=[40, 40, 40, 3, 3, 3], position=np.array(target),
-                      vehicle=vehicle)
+    return PoseHoldPD(
+        kp=[30, 30, 30, 6, 6, 6], kd=[40, 40, 40, 3, 3, 3], position=np.array(target), vehicle=vehicle
+    )
 
 
 def _runs(vehicle):
     """Three different plants, currents and initial states."""
     plants = [
         vehicle,
-        vehicle.scaled(added_mass=np.array([1.3, 0.7, 1.1, 1.0, 0.8, 1.2]), linear_damping=1.5,
-                       quadratic_damping=0.5),
+        vehicle.scaled(
+            added_mass=np.array([1.3, 0.7, 1.1, 1.0, 0.8, 1.2]), linear_damping=1.5, quadratic_damping=0.5
+        ),
         vehicle.scaled(mass=1.1, added_mass=0.75),
     ]
     currents = [np.zeros(3), np.array([0.2, -0.1, 0.0]), np.array([0.0, 0.15, 0.05])]
-    x0s = [make_state([0, 0, 0], [0, 0, 0]), make_state([0.5, 0.2, -0.1], [0.1, -0.05, 0.4]),
-           make_state([-0.3, 0.0, 0.2], [0.0, 0.2, -0.3], [0.1, 0, 0, 0, 0.05, 0])]
+    x0s = [
+        make_state([0, 0, 0], [0, 0, 0]),
+        make_state([0.5, 0.2, -0.1], [0.1, -0.05, 0.4]),
+        make_state([-0.3, 0.0, 0.2], [0.0, 0.2, -0.3], [0.1, 0, 0, 0, 0.05, 0]),
+    ]
     return plants, currents, x0s
 
 
@@ -40,11 +45,20 @@ def test_batch_equals_simulate_bit_for_bit(vehicle, parallel):
     ctrl = _pd(vehicle)
     cs = ctrl.compiled_spec()
     dt, t_final = 0.01, 3.0
-    b = run_batch(np.array(x0s), np.array([v.params(current=c) for v, c in zip(plants, currents)]),
-                  cs.kind, cs.params, 0, np.zeros(1), dt=dt, n_steps=300, parallel=parallel,
-                  max_speed=Bounds.for_vehicle(vehicle).max_speed)
+    b = run_batch(
+        np.array(x0s),
+        np.array([v.params(current=c) for v, c in zip(plants, currents, strict=True)]),
+        cs.kind,
+        cs.params,
+        0,
+        np.zeros(1),
+        dt=dt,
+        n_steps=300,
+        parallel=parallel,
+        max_speed=Bounds.for_vehicle(vehicle).max_speed,
+    )
     assert b.ok.all()
-    for r, (v, c, x0) in enumerate(zip(plants, currents, x0s)):
+    for r, (v, c, x0) in enumerate(zip(plants, currents, x0s, strict=True)):
         ref = simulate(v, ctrl, t_final=t_final, dt=dt, x0=x0, current=c, engine="compiled")
         assert b.t.shape == ref.t.shape and np.array_equal(b.t, ref.t)
         assert np.array_equal(b.z[r, :, :13], ref.x)
@@ -59,8 +73,18 @@ def test_sampled_control_bit_for_bit(vehicle):
     ctrl = _pd(vehicle)
     cs = ctrl.compiled_spec()
     x0 = make_state([0.2, 0.1, 0.0], [0.0, 0.0, 0.2])
-    b = run_batch(x0, vehicle.params(), cs.kind, cs.params, 0, np.zeros(1), dt=0.02, n_steps=100,
-                  sampled=True, max_speed=Bounds.for_vehicle(vehicle).max_speed)
+    b = run_batch(
+        x0,
+        vehicle.params(),
+        cs.kind,
+        cs.params,
+        0,
+        np.zeros(1),
+        dt=0.02,
+        n_steps=100,
+        sampled=True,
+        max_speed=Bounds.for_vehicle(vehicle).max_speed,
+    )
     ref = simulate(vehicle, ctrl, t_final=2.0, dt=0.02, x0=x0, sampled=True, engine="compiled")
     assert np.array_equal(b.z[0, :, :13], ref.x)
 
@@ -84,9 +108,19 @@ def test_divergence_matches_single_run(vehicle):
     cs = ctrl.compiled_spec()
     x0 = make_state()
     bounds = Bounds.for_vehicle(vehicle)
-    b = run_batch(np.array([x0, x0]), np.array([vehicle.params(), vehicle.params()]), cs.kind, cs.params, 0,
-                  np.zeros(1), dt=0.05, n_steps=200, max_speed=bounds.max_speed, max_rate=bounds.max_rate,
-                  stride=7)
+    b = run_batch(
+        np.array([x0, x0]),
+        np.array([vehicle.params(), vehicle.params()]),
+        cs.kind,
+        cs.params,
+        0,
+        np.zeros(1),
+        dt=0.05,
+        n_steps=200,
+        max_speed=bounds.max_speed,
+        max_rate=bounds.max_rate,
+        stride=7,
+    )
     ref = simulate(vehicle, ctrl, t_final=10.0, dt=0.05, x0=x0, engine="compiled", on_divergence="return")
     assert not ref.ok and not b.ok.any()
     assert b.n_valid[0] == len(ref)
@@ -103,10 +137,31 @@ def test_noise_stream_depends_only_on_the_key(vehicle):
     noise = np.array([0.01, 0.01, 0.01, 0.01])
     keys = np.array([11, 12, 13], dtype=np.uint64)
     P = np.array([vehicle.params()] * 3)
-    b3 = run_batch(np.array([x0] * 3), P, cs.kind, cs.params, 0, np.zeros(1), dt=0.02, n_steps=100,
-                   noise=noise, keys=keys)
-    b1 = run_batch(x0, vehicle.params(), cs.kind, cs.params, 0, np.zeros(1), dt=0.02, n_steps=100,
-                   noise=noise, keys=keys[1:2], parallel=False)
+    b3 = run_batch(
+        np.array([x0] * 3),
+        P,
+        cs.kind,
+        cs.params,
+        0,
+        np.zeros(1),
+        dt=0.02,
+        n_steps=100,
+        noise=noise,
+        keys=keys,
+    )
+    b1 = run_batch(
+        x0,
+        vehicle.params(),
+        cs.kind,
+        cs.params,
+        0,
+        np.zeros(1),
+        dt=0.02,
+        n_steps=100,
+        noise=noise,
+        keys=keys[1:2],
+        parallel=False,
+    )
     assert np.array_equal(b3.z[1], b1.z[0])
     assert not np.array_equal(b3.z[0], b3.z[1])
     clean = run_batch(x0, vehicle.params(), cs.kind, cs.params, 0, np.zeros(1), dt=0.02, n_steps=100)
@@ -130,9 +185,20 @@ def test_noise_samples_are_standard_normal():
 def test_bad_input_is_refused(vehicle):
     cs = _pd(vehicle).compiled_spec()
     with pytest.raises(ConfigError, match="params must have shape"):
-        run_batch(np.zeros((2, 13)), np.zeros((2, 5)), cs.kind, cs.params, 0, np.zeros(1), dt=0.01, n_steps=10)
+        run_batch(
+            np.zeros((2, 13)), np.zeros((2, 5)), cs.kind, cs.params, 0, np.zeros(1), dt=0.01, n_steps=10
+        )
     with pytest.raises(ConfigError, match="noise"):
-        run_batch(make_state(), vehicle.params(), cs.kind, cs.params, 0, np.zeros(1), dt=0.01, n_steps=10,
-                  noise=np.array([-1.0, 0, 0, 0]))
+        run_batch(
+            make_state(),
+            vehicle.params(),
+            cs.kind,
+            cs.params,
+            0,
+            np.zeros(1),
+            dt=0.01,
+            n_steps=10,
+            noise=np.array([-1.0, 0, 0, 0]),
+        )
     with pytest.raises(ConfigError, match="dt > 0"):
         run_batch(make_state(), vehicle.params(), cs.kind, cs.params, 0, np.zeros(1), dt=0.0, n_steps=10)

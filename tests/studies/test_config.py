@@ -30,10 +30,14 @@ def test_relative_shorthand_is_uniform_plus_minus(small_data):
         (lambda d: d["simulation"].update(dt=-0.1), "simulation.dt"),
         (lambda d: d["simulation"].update(log_interval=0.001), "simulation"),
         (lambda d: d["uncertainty"].update(added_mass=1.5), "uncertainty.added_mass"),
-        (lambda d: d["uncertainty"].update(damping={"dist": "uniform", "low": 0.5, "high": -0.5}),
-         "uncertainty.damping"),
-        (lambda d: d["uncertainty"].update(current_speed={"dist": "normal", "mean": 0.1, "std": 0.1}),
-         "uncertainty.current_speed"),
+        (
+            lambda d: d["uncertainty"].update(damping={"dist": "uniform", "low": 0.5, "high": -0.5}),
+            "uncertainty.damping",
+        ),
+        (
+            lambda d: d["uncertainty"].update(current_speed={"dist": "normal", "mean": 0.1, "std": 0.1}),
+            "uncertainty.current_speed",
+        ),
         (lambda d: d["uncertainty"].update(thruster_typo=1), "uncertainty.thruster_typo: unknown key"),
         (lambda d: d["controller"].update(kp=[1, 2, 3]), "controller.kp"),
         (lambda d: d["controller"].update(type="lqr"), "controller.type"),

@@ -14,8 +14,16 @@ from auvkit.studies.config import parse_study
 from auvkit.studies.montecarlo import run_chunk, sample_run
 from auvkit.studies.runner import plan_chunks, run_study
 
-METRICS = ["rms_position_error", "max_position_error", "settling_time", "peak_force", "current_speed",
-           "added_mass_surge", "damping_yaw", "offset_x"]
+METRICS = [
+    "rms_position_error",
+    "max_position_error",
+    "settling_time",
+    "peak_force",
+    "current_speed",
+    "added_mass_surge",
+    "damping_yaw",
+    "offset_x",
+]
 
 
 def _table(out):
@@ -61,12 +69,23 @@ def test_dask_local_cluster_gives_the_same_results(small_data, tmp_path):
 
     cfg = parse_study(small_data)
     local = run_study(cfg, tmp_path / "local", figures=False)
-    with LocalCluster(n_workers=1, threads_per_worker=2, processes=False, dashboard_address=None,
-                      protocol="tcp", host="127.0.0.1") as cluster:
+    with LocalCluster(
+        n_workers=1,
+        threads_per_worker=2,
+        processes=False,
+        dashboard_address=None,
+        protocol="tcp",
+        host="127.0.0.1",
+    ) as cluster:
         seen = []
         # through the scheduler's address, as `auvkit sweep --scheduler tcp://...` does
-        dist = run_study(cfg, tmp_path / "dask", scheduler=cluster.scheduler_address, figures=False,
-                         progress=lambda d, t, w: seen.append(d))
+        dist = run_study(
+            cfg,
+            tmp_path / "dask",
+            scheduler=cluster.scheduler_address,
+            figures=False,
+            progress=lambda d, t, w: seen.append(d),
+        )
     assert dist.computed_chunks == 3 and seen[-1] == 10
     pd.testing.assert_frame_equal(_table(tmp_path / "local")[METRICS], _table(tmp_path / "dask")[METRICS])
     assert local.stats["success_rate"] == dist.stats["success_rate"]
@@ -179,7 +198,9 @@ def test_cli_sweep_bad_input_exit_2_one_line(small_text, tmp_path):
     assert r.exit_code == 2 and "no such study file" in r.output
     good = tmp_path / "good.toml"
     good.write_text(small_text)
-    r = CliRunner().invoke(app, ["sweep", str(good), "-o", str(out), "--scheduler", "tcp://127.0.0.1:1", "-q"])
+    r = CliRunner().invoke(
+        app, ["sweep", str(good), "-o", str(out), "--scheduler", "tcp://127.0.0.1:1", "-q"]
+    )
     assert r.exit_code == 2 and "cannot connect" in r.output
 
 
@@ -189,10 +210,13 @@ CIRCLE = {
     "controller": {"type": "adaptive", "tau_max": [100.0, 100.0, 100.0, 20.0, 20.0]},
     "reference": {"type": "circle"},
     "initial": {"on_reference": True},
-    "uncertainty": {"added_mass": 0.3, "damping": 0.5,
-                    "current_speed": {"dist": "uniform", "low": 0.0, "high": 0.2},
-                    "current_direction_deg": {"dist": "uniform", "low": 0.0, "high": 360.0},
-                    "initial_position": {"dist": "normal", "mean": 0.0, "std": 0.05}},
+    "uncertainty": {
+        "added_mass": 0.3,
+        "damping": 0.5,
+        "current_speed": {"dist": "uniform", "low": 0.0, "high": 0.2},
+        "current_direction_deg": {"dist": "uniform", "low": 0.0, "high": 360.0},
+        "initial_position": {"dist": "normal", "mean": 0.0, "std": 0.05},
+    },
     "metrics": {"settling_band": 0.05, "max_rms_error": 0.05, "window_start": 3.0},
 }
 
@@ -207,11 +231,13 @@ def test_a_study_run_is_the_single_run_simulation():
     chunk = run_chunk(cfg, 0, 4)
     setup = montecarlo.prepare(cfg)
     s = sample_run(cfg, 2)
-    plant = setup.vehicle.scaled(mass=s.mass, added_mass=s.added_mass, linear_damping=s.damping,
-                                 quadratic_damping=s.damping)
+    plant = setup.vehicle.scaled(
+        mass=s.mass, added_mass=s.added_mass, linear_damping=s.damping, quadratic_damping=s.damping
+    )
     z0 = montecarlo._initial_state(setup, s)
-    ref = simulate(plant, setup.controller, t_final=6.0, dt=0.02, x0=z0[:13], current=s.current,
-                   engine="compiled")
+    ref = simulate(
+        plant, setup.controller, t_final=6.0, dt=0.02, x0=z0[:13], current=s.current, engine="compiled"
+    )
     stride = cfg.simulation.stride
     assert np.array_equal(chunk.position[2], ref.x[::stride, :3].astype(np.float32))
     rp, _ = setup.reference.pose(ref.t[::stride])
@@ -225,8 +251,12 @@ def test_shipped_circle_study_runs_quickly_when_shortened(tmp_path):
     from auvkit.studies.config import load_study
 
     cfg = load_study("circle-uncertainty").with_runs(6)
-    cfg = cfg.model_copy(update={"simulation": cfg.simulation.model_copy(update={"t_final": 8.0}),
-                                 "metrics": cfg.metrics.model_copy(update={"window_start": 4.0})})
+    cfg = cfg.model_copy(
+        update={
+            "simulation": cfg.simulation.model_copy(update={"t_final": 8.0}),
+            "metrics": cfg.metrics.model_copy(update={"window_start": 4.0}),
+        }
+    )
     res = run_study(cfg, tmp_path / "c")
     assert res.stats["finished"] == 6
     assert res.stats["metrics"]["rms_position_error"]["p50"] < 0.05

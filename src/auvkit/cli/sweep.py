@@ -6,7 +6,14 @@ from pathlib import Path
 from typing import Any
 
 import typer
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+from rich.progress import (
+    BarColumn,
+    MofNCompleteColumn,
+    Progress,
+    TextColumn,
+    TimeElapsedColumn,
+    TimeRemainingColumn,
+)
 from rich.table import Table
 
 from auvkit.cli.common import console, err_console, fail, print_json, user_errors
@@ -55,8 +62,16 @@ def sweep_cmd(
         def progress(done: int, total: int, what: str) -> None:
             bar.update(task, completed=done, total=total, what=what)
 
-        outcome = run_study(cfg, out, workers=workers, scheduler=scheduler, progress=progress,
-                            retry_failed=retry_failed, overwrite=overwrite, figures=not no_figures)
+        outcome = run_study(
+            cfg,
+            out,
+            workers=workers,
+            scheduler=scheduler,
+            progress=progress,
+            retry_failed=retry_failed,
+            overwrite=overwrite,
+            figures=not no_figures,
+        )
     stats = outcome.stats
     if json_out:
         print_json(stats)

@@ -119,7 +119,9 @@ def _measure(z, noise, nk, zm):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
-def _rhs(t, z, zm, p, kind, cp, akind, ap, zdot, tau_cmd, tau, forces, s, hold, noisy, noise, nk):  # pragma: no cover
+def _rhs(
+    t, z, zm, p, kind, cp, akind, ap, zdot, tau_cmd, tau, forces, s, hold, noisy, noise, nk
+):  # pragma: no cover
     """z' of the closed loop, :func:`auvkit.core.closed_loop.closed_loop_rhs` with a measured state.
 
     Without noise the controller sees ``z`` itself (the single-run path); with noise it sees
@@ -138,8 +140,27 @@ def _rhs(t, z, zm, p, kind, cp, akind, ap, zdot, tau_cmd, tau, forces, s, hold, 
 
 @njit(cache=True, nogil=True)
 def run_one(
-    z0, p, kind, cp, akind, ap, t0, dt, n_steps, sampled, max_speed, max_rate, noise, key, stride,
-    z_log, tc_log, ta_log, f_log, sig_log, z_end,
+    z0,
+    p,
+    kind,
+    cp,
+    akind,
+    ap,
+    t0,
+    dt,
+    n_steps,
+    sampled,
+    max_speed,
+    max_rate,
+    noise,
+    key,
+    stride,
+    z_log,
+    tc_log,
+    ta_log,
+    f_log,
+    sig_log,
+    z_end,
 ):  # pragma: no cover - compiled
     """One closed-loop run, step for step :func:`auvkit.core.closed_loop.run_closed_loop`.
 
@@ -245,25 +266,103 @@ def run_one(
 
 @njit(cache=True, parallel=True)
 def _batch_parallel(
-    Z0, P, kind, CP, akind, AP, t0, dt, n_steps, sampled, max_speed, max_rate, NOISE, KEYS, stride,
-    Z_LOG, TC_LOG, TA_LOG, F_LOG, SIG_LOG, Z_END, N_VALID,
+    Z0,
+    P,
+    kind,
+    CP,
+    akind,
+    AP,
+    t0,
+    dt,
+    n_steps,
+    sampled,
+    max_speed,
+    max_rate,
+    NOISE,
+    KEYS,
+    stride,
+    Z_LOG,
+    TC_LOG,
+    TA_LOG,
+    F_LOG,
+    SIG_LOG,
+    Z_END,
+    N_VALID,
 ):  # pragma: no cover - compiled
     for r in prange(Z0.shape[0]):
         N_VALID[r] = run_one(
-            Z0[r], P[r], kind, CP[r], akind, AP[r], t0, dt, n_steps, sampled, max_speed, max_rate,
-            NOISE[r], KEYS[r], stride, Z_LOG[r], TC_LOG[r], TA_LOG[r], F_LOG[r], SIG_LOG[r], Z_END[r],
+            Z0[r],
+            P[r],
+            kind,
+            CP[r],
+            akind,
+            AP[r],
+            t0,
+            dt,
+            n_steps,
+            sampled,
+            max_speed,
+            max_rate,
+            NOISE[r],
+            KEYS[r],
+            stride,
+            Z_LOG[r],
+            TC_LOG[r],
+            TA_LOG[r],
+            F_LOG[r],
+            SIG_LOG[r],
+            Z_END[r],
         )
 
 
 @njit(cache=True, nogil=True)
 def _batch_serial(
-    Z0, P, kind, CP, akind, AP, t0, dt, n_steps, sampled, max_speed, max_rate, NOISE, KEYS, stride,
-    Z_LOG, TC_LOG, TA_LOG, F_LOG, SIG_LOG, Z_END, N_VALID,
+    Z0,
+    P,
+    kind,
+    CP,
+    akind,
+    AP,
+    t0,
+    dt,
+    n_steps,
+    sampled,
+    max_speed,
+    max_rate,
+    NOISE,
+    KEYS,
+    stride,
+    Z_LOG,
+    TC_LOG,
+    TA_LOG,
+    F_LOG,
+    SIG_LOG,
+    Z_END,
+    N_VALID,
 ):  # pragma: no cover - compiled
     for r in range(Z0.shape[0]):
         N_VALID[r] = run_one(
-            Z0[r], P[r], kind, CP[r], akind, AP[r], t0, dt, n_steps, sampled, max_speed, max_rate,
-            NOISE[r], KEYS[r], stride, Z_LOG[r], TC_LOG[r], TA_LOG[r], F_LOG[r], SIG_LOG[r], Z_END[r],
+            Z0[r],
+            P[r],
+            kind,
+            CP[r],
+            akind,
+            AP[r],
+            t0,
+            dt,
+            n_steps,
+            sampled,
+            max_speed,
+            max_rate,
+            NOISE[r],
+            KEYS[r],
+            stride,
+            Z_LOG[r],
+            TC_LOG[r],
+            TA_LOG[r],
+            F_LOG[r],
+            SIG_LOG[r],
+            Z_END[r],
         )
 
 
@@ -328,7 +427,9 @@ def _rows2(a: np.ndarray | None, n: int, width: int, what: str) -> np.ndarray:
     if arr.ndim == 1:
         arr = np.broadcast_to(arr, (n, arr.shape[0]))
     if arr.ndim != 2 or arr.shape[0] != n or (width >= 0 and arr.shape[1] != width):
-        raise ConfigError(f"batch: {what} must have shape ({n}, {width if width >= 0 else 'k'}), got {arr.shape}")
+        raise ConfigError(
+            f"batch: {what} must have shape ({n}, {width if width >= 0 else 'k'}), got {arr.shape}"
+        )
     return np.array(arr, dtype=float, order="C")  # a writable copy: one compiled specialisation
 
 
@@ -429,7 +530,39 @@ def run_batch(
     Z_END = np.zeros((n, nz))
     NV = np.zeros(n, dtype=np.int64)
     kernel = _batch_parallel if parallel else _batch_serial
-    kernel(Z0, P, int(kind), CP, int(akind), AP, float(t0), float(dt), n_steps, bool(sampled),
-           float(max_speed), float(max_rate), NOISE, KEYS, stride, Z_LOG, TC, TA, F, SIG, Z_END, NV)
-    return BatchResult(t=t, z=Z_LOG, tau_cmd=TC, tau=TA, forces=F, signals=SIG, z_end=Z_END, n_valid=NV,
-                       n_steps=n_steps, stride=stride)
+    kernel(
+        Z0,
+        P,
+        int(kind),
+        CP,
+        int(akind),
+        AP,
+        float(t0),
+        float(dt),
+        n_steps,
+        bool(sampled),
+        float(max_speed),
+        float(max_rate),
+        NOISE,
+        KEYS,
+        stride,
+        Z_LOG,
+        TC,
+        TA,
+        F,
+        SIG,
+        Z_END,
+        NV,
+    )
+    return BatchResult(
+        t=t,
+        z=Z_LOG,
+        tau_cmd=TC,
+        tau=TA,
+        forces=F,
+        signals=SIG,
+        z_end=Z_END,
+        n_valid=NV,
+        n_steps=n_steps,
+        stride=stride,
+    )

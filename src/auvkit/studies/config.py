@@ -291,7 +291,9 @@ class UncertaintyConfig(_Strict):
         if v is not None:
             lo, _ = v.bounds()
             if lo <= -1.0:
-                raise ValueError(f"a relative deviation must stay above -1 (-100 %), got a lower bound of {lo}")
+                raise ValueError(
+                    f"a relative deviation must stay above -1 (-100 %), got a lower bound of {lo}"
+                )
         return v
 
     @field_validator("current_speed")

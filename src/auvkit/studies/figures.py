@@ -59,8 +59,9 @@ def study_figures(cfg: StudyConfig, out_dir: str | Path) -> dict[str, Path]:
         if vals.size:
             ax.hist(vals, bins=min(40, max(5, vals.size // 5)), color="tab:blue", alpha=0.8)
             for q in (50, 95):
-                ax.axvline(np.percentile(vals, q), color="k", ls="--" if q == 50 else ":", lw=1,
-                           label=f"p{q}")
+                ax.axvline(
+                    np.percentile(vals, q), color="k", ls="--" if q == 50 else ":", lw=1, label=f"p{q}"
+                )
             ax.legend(fontsize=8)
         else:
             ax.text(0.5, 0.5, "no finished run", ha="center", va="center", transform=ax.transAxes)

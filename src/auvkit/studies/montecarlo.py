@@ -66,8 +66,10 @@ class TrajectoryReference:
         """((m, 3) positions (m), (m, 4) quaternions) at times ``t`` (s)."""
         t = np.atleast_1d(np.asarray(t, dtype=float))
         refs = [self.trajectory.at(float(ti)) for ti in t]
-        return (np.array([r.position for r in refs]).reshape(-1, 3),
-                np.array([r.quaternion for r in refs]).reshape(-1, 4))
+        return (
+            np.array([r.position for r in refs]).reshape(-1, 3),
+            np.array([r.quaternion for r in refs]).reshape(-1, 4),
+        )
 
 
 def _reference(cfg: StudyConfig) -> HoldReference | TrajectoryReference:
@@ -77,8 +79,14 @@ def _reference(cfg: StudyConfig) -> HoldReference | TrajectoryReference:
         return HoldReference(np.asarray(r.position, dtype=float), np.asarray(q, dtype=float))
     from auvkit.guidance import Circle
 
-    circle = Circle(radius=r.radius, omega=r.omega, heave_amplitude=r.heave_amplitude, center=r.center,
-                    phase=math.radians(r.phase_deg), attitude=tuple(np.radians(r.attitude_deg)))
+    circle = Circle(
+        radius=r.radius,
+        omega=r.omega,
+        heave_amplitude=r.heave_amplitude,
+        center=r.center,
+        phase=math.radians(r.phase_deg),
+        attitude=tuple(np.radians(r.attitude_deg)),
+    )
     return TrajectoryReference(circle)
 
 
@@ -89,15 +97,21 @@ def _controller(cfg: StudyConfig, nominal: Vehicle, ref: HoldReference | Traject
 
         assert isinstance(ref, HoldReference)
         return PoseHoldPD(
-            kp=np.asarray(c.kp), kd=np.asarray(c.kd), position=ref.position, quaternion=ref.quaternion,
+            kp=np.asarray(c.kp),
+            kd=np.asarray(c.kd),
+            position=ref.position,
+            quaternion=ref.quaternion,
             vehicle=nominal if c.restoring_compensation else None,
         )
     from auvkit.control import AdaptiveTrackingController, RegressorTerms
     from auvkit.guidance import ConstantPose
 
-    traj = ref.trajectory if isinstance(ref, TrajectoryReference) else ConstantPose(ref.position, ref.quaternion)
-    terms = RegressorTerms.from_model(tuple(c.dofs), linear_damping=c.linear_damping,
-                                      quadratic_damping=c.quadratic_damping)
+    traj = (
+        ref.trajectory if isinstance(ref, TrajectoryReference) else ConstantPose(ref.position, ref.quaternion)
+    )
+    terms = RegressorTerms.from_model(
+        tuple(c.dofs), linear_damping=c.linear_damping, quadratic_damping=c.quadratic_damping
+    )
     gamma = c.gamma if isinstance(c.gamma, float | int) else np.asarray(c.gamma, dtype=float)
     if not isinstance(gamma, float | int) and gamma.shape[0] != terms.n:
         raise ConfigError(
@@ -105,8 +119,17 @@ def _controller(cfg: StudyConfig, nominal: Vehicle, ref: HoldReference | Traject
             f"got {gamma.shape[0]}"
         )
     return AdaptiveTrackingController(
-        traj, terms, kd=c.kd, lam=c.lam, gamma=gamma, theta0=terms.values(nominal), regressor=c.regressor,
-        adapt=c.adapt, sigma=c.sigma, dead_zone=c.dead_zone, tau_max=c.tau_max,
+        traj,
+        terms,
+        kd=c.kd,
+        lam=c.lam,
+        gamma=gamma,
+        theta0=terms.values(nominal),
+        regressor=c.regressor,
+        adapt=c.adapt,
+        sigma=c.sigma,
+        dead_zone=c.dead_zone,
+        tau_max=c.tau_max,
         lyapunov_mass=nominal.mass_matrix(),
     )
 
@@ -240,16 +263,20 @@ def _initial_state(setup: StudySetup, s: RunSample) -> np.ndarray:
         dq = euler_to_quat(*np.radians(s.attitude_offset_deg))
         x0 = make_state(x[0:3] + s.position_offset, quat_mul(x[3:7], dq), x[7:13])
     else:
-        x0 = make_state(np.asarray(ini.position) + s.position_offset,
-                        np.radians(np.asarray(ini.attitude_deg) + s.attitude_offset_deg), ini.velocity)
+        x0 = make_state(
+            np.asarray(ini.position) + s.position_offset,
+            np.radians(np.asarray(ini.attitude_deg) + s.attitude_offset_deg),
+            ini.velocity,
+        )
     return np.concatenate([x0, setup.controller.initial_state()])
 
 
 def _plant(setup: StudySetup, s: RunSample) -> np.ndarray:
     if np.any(s.added_mass <= 0) or np.any(s.damping < 0) or s.mass <= 0:
         raise ConfigError(f"run {s.index}: sampled a non-physical factor (added mass, damping or mass <= 0)")
-    v = setup.vehicle.scaled(mass=s.mass, added_mass=s.added_mass, linear_damping=s.damping,
-                             quadratic_damping=s.damping)
+    v = setup.vehicle.scaled(
+        mass=s.mass, added_mass=s.added_mass, linear_damping=s.damping, quadratic_damping=s.damping
+    )
     if np.min(np.linalg.eigvalsh(v.mass_matrix())) <= 0:
         raise ConfigError(f"run {s.index}: the sampled mass matrix is not positive definite")
     return v.params(current=s.current)
@@ -281,12 +308,21 @@ def _settling_time(t: np.ndarray, e: np.ndarray, band: float) -> float:
 
 
 _METRIC_NAMES = (
-    "rms_position_error", "max_position_error", "final_position_error", "rms_attitude_error_deg",
-    "settling_time", "peak_force", "peak_torque", "mean_force", "t_end",
+    "rms_position_error",
+    "max_position_error",
+    "final_position_error",
+    "rms_attitude_error_deg",
+    "settling_time",
+    "peak_force",
+    "peak_torque",
+    "mean_force",
+    "t_end",
 )
 
 
-def _metrics(setup: StudySetup, t: np.ndarray, z: np.ndarray, tau: np.ndarray, finished: bool) -> dict[str, float]:
+def _metrics(
+    setup: StudySetup, t: np.ndarray, z: np.ndarray, tau: np.ndarray, finished: bool
+) -> dict[str, float]:
     cfg = setup.cfg
     rp, rq = setup.ref_position[: t.shape[0]], setup.ref_quaternion[: t.shape[0]]
     e_pos, e_att = tracking_errors(z[:, L.POS : L.POS + 3], z[:, L.QUAT : L.QUAT + 4], rp, rq)
@@ -341,8 +377,9 @@ def _empty_row(index: int) -> dict[str, Any]:
     return row
 
 
-def run_chunk(cfg: StudyConfig, start: int, stop: int, *, parallel: bool = True,
-              vehicle: Vehicle | None = None) -> ChunkResult:
+def run_chunk(
+    cfg: StudyConfig, start: int, stop: int, *, parallel: bool = True, vehicle: Vehicle | None = None
+) -> ChunkResult:
     """Run runs ``start .. stop - 1`` of ``cfg`` in one batch; a failed run becomes a row with its error.
 
     Parameters
@@ -394,12 +431,23 @@ def run_chunk(cfg: StudyConfig, start: int, stop: int, *, parallel: bool = True,
         assert cs is not None and aspec is not None
         noise = _noise(cfg)
         b = run_batch(
-            np.array(z0s), np.array(ps), cs.kind, cs.params, aspec.kind, aspec.params,
-            dt=sim.dt, n_steps=n_steps, n_forces=len(act.force_names),
-            n_signals=len(setup.controller.signal_names), sampled=sim.sampled,
-            max_speed=setup.bounds.max_speed, max_rate=setup.bounds.max_rate,
-            noise=noise if np.any(noise > 0) else None, keys=np.array(keys, dtype=np.uint64),
-            stride=stride, parallel=parallel,
+            np.array(z0s),
+            np.array(ps),
+            cs.kind,
+            cs.params,
+            aspec.kind,
+            aspec.params,
+            dt=sim.dt,
+            n_steps=n_steps,
+            n_forces=len(act.force_names),
+            n_signals=len(setup.controller.signal_names),
+            sampled=sim.sampled,
+            max_speed=setup.bounds.max_speed,
+            max_rate=setup.bounds.max_rate,
+            noise=noise if np.any(noise > 0) else None,
+            keys=np.array(keys, dtype=np.uint64),
+            stride=stride,
+            parallel=parallel,
         )
         for j, local in enumerate(ok_idx):
             row = rows[local]
@@ -419,10 +467,13 @@ def run_chunk(cfg: StudyConfig, start: int, stop: int, *, parallel: bool = True,
                 row["status"] = "ok"
             row.update(_metrics(setup, tj, zj, b.tau[j, :nr], finished))
             row["success"] = bool(
-                finished and math.isfinite(row["settling_time"])
+                finished
+                and math.isfinite(row["settling_time"])
                 and row["rms_position_error"] <= cfg.metrics.max_rms_error
             )
-            e_pos, _ = tracking_errors(zj[:, 0:3], zj[:, 3:7], setup.ref_position[:nr], setup.ref_quaternion[:nr])
+            e_pos, _ = tracking_errors(
+                zj[:, 0:3], zj[:, 3:7], setup.ref_position[:nr], setup.ref_quaternion[:nr]
+            )
             err[local, :nr] = e_pos
             pos[local, :nr] = zj[:, 0:3]
     cols: dict[str, list[Any]] = {}
@@ -444,7 +495,10 @@ def _divergence_message(z: np.ndarray, t: float, bounds: Bounds) -> str:
     i = int(np.argmax(np.abs(nu[:3])))
     j = int(np.argmax(np.abs(nu[3:])))
     if abs(nu[i]) > bounds.max_speed:
-        return f"diverged at t = {t:.6g} s: {_NAMES[7 + i]} = {nu[i]:.4g} m/s exceeds {bounds.max_speed:g} m/s"
+        return (
+            f"diverged at t = {t:.6g} s: {_NAMES[7 + i]} = {nu[i]:.4g} m/s exceeds {bounds.max_speed:g} m/s"
+        )
     if abs(nu[3 + j]) > bounds.max_rate:
-        return f"diverged at t = {t:.6g} s: {_NAMES[10 + j]} = {nu[3 + j]:.4g} rad/s exceeds {bounds.max_rate:g} rad/s"
+        what = f"{_NAMES[10 + j]} = {nu[3 + j]:.4g} rad/s exceeds {bounds.max_rate:g} rad/s"
+        return f"diverged at t = {t:.6g} s: {what}"
     return f"diverged at t = {t:.6g} s: the commanded wrench became non-finite"

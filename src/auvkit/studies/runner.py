@@ -131,8 +131,15 @@ def _failed_chunk(cfg: StudyConfig, start: int, stop: int, exc: BaseException) -
         "message": [f"chunk failed: {type(exc).__name__}: {exc}"] * n,
         "success": [False] * n,
     }
-    return ChunkResult(start, stop, cols, t, np.full((n, m), np.nan, np.float32),
-                       np.full((n, m, 3), np.nan, np.float32), meta={"chunk_error": True})
+    return ChunkResult(
+        start,
+        stop,
+        cols,
+        t,
+        np.full((n, m), np.nan, np.float32),
+        np.full((n, m, 3), np.nan, np.float32),
+        meta={"chunk_error": True},
+    )
 
 
 def _task(cfg: StudyConfig, start: int, stop: int, vehicle: Vehicle | None) -> ChunkResult:
@@ -160,10 +167,20 @@ def _check_folder(cfg: StudyConfig, out_dir: Path, overwrite: bool) -> None:
     elif out_dir.exists() and any(out_dir.iterdir()) and not overwrite:
         raise ConfigError(f"{out_dir}: exists and is not a study folder; use another folder or --overwrite")
     out_dir.mkdir(parents=True, exist_ok=True)
-    write_text(manifest, json.dumps({
-        "name": cfg.study.name, "runs": cfg.study.runs, "seed": cfg.study.seed,
-        "fingerprint": cfg.fingerprint(), "study": cfg.model_dump(mode="json"),
-    }, indent=2) + "\n")
+    write_text(
+        manifest,
+        json.dumps(
+            {
+                "name": cfg.study.name,
+                "runs": cfg.study.runs,
+                "seed": cfg.study.seed,
+                "fingerprint": cfg.fingerprint(),
+                "study": cfg.model_dump(mode="json"),
+            },
+            indent=2,
+        )
+        + "\n",
+    )
 
 
 @contextlib.contextmanager
@@ -282,8 +299,9 @@ def _run_dask(cfg, plan, chunk_dir, scheduler, client, vehicle, progress, done, 
         vfut = client.scatter(vehicle, broadcast=True)
         futures = {}
         for a, b in plan:
-            fut = client.submit(_task, cfg, a, b, vfut, pure=False, key=f"auvkit-{cfg.study.name}-{a}-{b}-"
-                                f"{cfg.fingerprint()}")
+            fut = client.submit(
+                _task, cfg, a, b, vfut, pure=False, key=f"auvkit-{cfg.study.name}-{a}-{b}-{cfg.fingerprint()}"
+            )
             futures[fut] = (a, b)
         for fut in as_completed(futures):
             a, b = futures[fut]
@@ -331,13 +349,20 @@ def aggregate(cfg: StudyConfig, out_dir: str | Path) -> tuple[dict[str, Any], Pa
     rows = []
     for name, unit in STAT_METRICS.items():
         vals = _finite(df.loc[ok, name].to_numpy()) if name in df else np.zeros(0)
-        entry: dict[str, Any] = {"unit": unit, "n": int(vals.size),
-                                 "mean": float(np.mean(vals)) if vals.size else math.nan}
+        entry: dict[str, Any] = {
+            "unit": unit,
+            "n": int(vals.size),
+            "mean": float(np.mean(vals)) if vals.size else math.nan,
+        }
         for q in pct:
             entry[f"p{q:g}"] = float(np.percentile(vals, q)) if vals.size else math.nan
         metrics[name] = entry
         rows.append({"metric": name, **entry})
-    settled = int(np.isfinite(df.loc[ok, "settling_time"].to_numpy(dtype=float)).sum()) if "settling_time" in df else 0
+    settled = (
+        int(np.isfinite(df.loc[ok, "settling_time"].to_numpy(dtype=float)).sum())
+        if "settling_time" in df
+        else 0
+    )
     stats = {
         "study": cfg.study.name,
         "seed": cfg.study.seed,
@@ -347,8 +372,11 @@ def aggregate(cfg: StudyConfig, out_dir: str | Path) -> tuple[dict[str, Any], Pa
         "errors": int((df["status"] == "error").sum()),
         "success_rate": float(df["success"].astype(bool).mean()) if n else math.nan,
         "settled_rate": settled / n if n else math.nan,
-        "criteria": {"settling_band_m": cfg.metrics.settling_band, "max_rms_error_m": cfg.metrics.max_rms_error,
-                     "window_start_s": cfg.window_start},
+        "criteria": {
+            "settling_band_m": cfg.metrics.settling_band,
+            "max_rms_error_m": cfg.metrics.max_rms_error,
+            "window_start_s": cfg.window_start,
+        },
         "metrics": metrics,
     }
     write_text(out_dir / "stats.json", json.dumps(stats, indent=2, allow_nan=True) + "\n")
@@ -357,7 +385,9 @@ def aggregate(cfg: StudyConfig, out_dir: str | Path) -> tuple[dict[str, Any], Pa
     return stats, table
 
 
-def load_tracks(out_dir: str | Path, max_runs: int | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def load_tracks(
+    out_dir: str | Path, max_runs: int | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(t (m,), error (n, m), position (n, m, 3)) of the study's runs in run order (NaN where none)."""
     out_dir = Path(out_dir)
     t: np.ndarray | None = None

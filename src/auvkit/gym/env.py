@@ -1,0 +1,256 @@
+"""A gymnasium environment around the compiled closed loop: track the paper's circle (eq. 44).
+
+At each control step the agent chooses a body wrench (``action_mode="wrench"``) or the six
+thruster forces (``"thrusters"``, mapped through the configuration matrix [d; r x d]), both
+as numbers in [-1, 1] scaled by the limits; the plant is integrated over ``control_dt`` by
+the compiled RK4 core (:func:`auvkit.core.closed_loop.run_closed_loop` with the action held,
+a zero-order hold). Each episode samples its own plant (added mass and damping factors),
+current and start offset from the environment's seeded generator, so ``reset(seed=s)``
+gives the same episode every time.
+
+Observation (18 float32, clipped to a finite box): the position error in body axes
+R^T (p - p_d) (m), the vector part of the attitude error q~ = conj(q_d) q, the body
+velocity nu (m/s, rad/s) and the desired body velocity nu_d. Reward per step:
+``-(|e_p|^2 + w_att |eps~|^2 + w_act |a|^2)``; an episode
+terminates when the vehicle is more than ``max_error`` from the reference or the state
+diverges (reward ``-failure_penalty``) and is truncated at ``episode_time``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import gymnasium
+import numpy as np
+from gymnasium import spaces
+
+from auvkit.core import control_kernels as ck
+from auvkit.errors import ConfigError
+
+__all__ = ["TrackCircleEnv"]
+
+
+class TrackCircleEnv(gymnasium.Env):  # type: ignore[misc]
+    """Track a reference trajectory (the circle of eq. 44 by default) with the bandara vehicle.
+
+    Parameters
+    ----------
+    vehicle : str
+        A shipped vehicle name or a vehicle file.
+    action_mode : {"wrench", "thrusters"}
+        What the action commands.
+    control_dt : float
+        Control interval (s); the action is held over it.
+    dt : float
+        RK4 step (s); ``control_dt`` must be a multiple of it.
+    episode_time : float
+        Episode length (s).
+    max_wrench : (6,) array
+        Wrench at action +-1 (N, N m), ``"wrench"`` mode.
+    added_mass, damping : float
+        Relative spread of the plant's per-DOF factors, uniform +-, sampled at each reset.
+    max_current : float
+        The current speed is uniform in [0, max_current] (m/s), direction uniform.
+    start_offset : float
+        Standard deviation of the start position offset per axis (m).
+    max_error : float
+        Terminate when the position error exceeds it (m).
+    w_att, w_act : float
+        Reward weights on the attitude error and the action.
+    failure_penalty : float
+        Reward of a terminating step.
+    trajectory : auvkit.guidance.Trajectory, optional
+        The reference (``Circle.paper()`` by default).
+    render_mode : None
+        No rendering.
+    """
+
+    metadata: dict[str, Any] = {"render_modes": []}
+
+    def __init__(
+        self,
+        vehicle: str = "bandara",
+        action_mode: str = "wrench",
+        control_dt: float = 0.1,
+        dt: float = 0.02,
+        episode_time: float = 60.0,
+        max_wrench: tuple[float, ...] = (100.0, 100.0, 100.0, 20.0, 20.0, 20.0),
+        added_mass: float = 0.3,
+        damping: float = 0.5,
+        max_current: float = 0.1,
+        start_offset: float = 0.1,
+        max_error: float = 5.0,
+        w_att: float = 1.0,
+        w_act: float = 0.01,
+        failure_penalty: float = 100.0,
+        trajectory: Any = None,
+        render_mode: str | None = None,
+    ) -> None:
+        from auvkit.guidance import Circle
+        from auvkit.model.loader import load_vehicle
+        from auvkit.sim.simulator import Bounds
+
+        if action_mode not in ("wrench", "thrusters"):
+            raise ConfigError(f"action_mode must be 'wrench' or 'thrusters', got {action_mode!r}")
+        if render_mode is not None:
+            raise ConfigError(f"render_mode: TrackCircleEnv does not render, got {render_mode!r}")
+        if not (dt > 0 and control_dt >= dt and episode_time >= control_dt):
+            raise ConfigError(
+                f"need 0 < dt <= control_dt <= episode_time, got {dt}, {control_dt}, {episode_time}"
+            )
+        n_sub = round(control_dt / dt)
+        if abs(n_sub * dt - control_dt) > 1e-9 * control_dt:
+            raise ConfigError(f"control_dt = {control_dt} s is not a multiple of dt = {dt} s")
+        for name, v in (("added_mass", added_mass), ("damping", damping)):
+            if not 0 <= v < 1:
+                raise ConfigError(f"{name} spread must be in [0, 1), got {v}")
+        if max_current < 0 or start_offset < 0 or max_error <= 0:
+            raise ConfigError("max_current and start_offset must be >= 0 and max_error > 0")
+        self.render_mode = render_mode
+        self.nominal = load_vehicle(vehicle)
+        self.bounds = Bounds.for_vehicle(self.nominal)
+        self.trajectory = trajectory if trajectory is not None else Circle.paper()
+        self.action_mode = action_mode
+        self.dt = float(dt)
+        self.n_sub = int(n_sub)
+        self.control_dt = self.n_sub * self.dt
+        self.episode_time = float(episode_time)
+        self.max_steps = int(math.ceil(self.episode_time / self.control_dt - 1e-9))
+        self.spread = (float(added_mass), float(damping))
+        self.max_current = float(max_current)
+        self.start_offset = float(start_offset)
+        self.max_error = float(max_error)
+        self.w_att = float(w_att)
+        self.w_act = float(w_act)
+        self.failure_penalty = float(failure_penalty)
+        if action_mode == "wrench":
+            self.max_wrench = np.asarray(max_wrench, dtype=float).reshape(6)
+            n_act = 6
+        else:
+            th = self.nominal.thrusters
+            if th.count == 0:
+                raise ConfigError(f"vehicle {self.nominal.name} has no thrusters for action_mode='thrusters'")
+            self.config_matrix = th.configuration_matrix()
+            self.f_pos = np.asarray(th.max_forward, dtype=float)
+            self.f_neg = np.asarray(th.max_reverse, dtype=float)
+            n_act = th.count
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(n_act,), dtype=np.float32)
+        vmax, wmax = self.bounds.max_speed, self.bounds.max_rate
+        high = np.array(
+            [2 * self.max_error] * 3 + [1.0] * 3 + [vmax] * 3 + [wmax] * 3 + [vmax] * 3 + [wmax] * 3,
+            dtype=np.float32,
+        )
+        self.observation_space = spaces.Box(-high, high, dtype=np.float32)
+        self._obs_high = high
+        # preallocated buffers of the compiled loop
+        n = self.n_sub + 1
+        self._z = np.zeros((n, 13))
+        self._tc = np.zeros((n, 6))
+        self._ta = np.zeros((n, 6))
+        self._f = np.zeros((n, 0))
+        self._sig = np.zeros((n, 0))
+        self._x = np.zeros(13)
+        self._p = self.nominal.params()
+        self._t = 0.0
+        self._k = 0
+
+    # ---- helpers ---------------------------------------------------------------------
+    def wrench(self, action: np.ndarray) -> np.ndarray:
+        """The body wrench (N, N m) an action in [-1, 1] commands (clipped to the box)."""
+        a = np.clip(np.asarray(action, dtype=float).reshape(self.action_space.shape), -1.0, 1.0)
+        if self.action_mode == "wrench":
+            return a * self.max_wrench
+        f = np.where(a >= 0, a * self.f_pos, a * self.f_neg)
+        return self.config_matrix @ f
+
+    def _obs(self) -> np.ndarray:
+        from auvkit.model.kinematics import quat_conj, quat_mul, quat_to_rot
+
+        r = self.trajectory.at(self._t)
+        x = self._x
+        R = quat_to_rot(x[3:7])
+        e = R.T @ (x[0:3] - r.position)
+        qe = quat_mul(quat_conj(r.quaternion), x[3:7])
+        if qe[0] < 0:
+            qe = -qe
+        obs = np.concatenate([e, qe[1:], x[7:13], r.body_velocity]).astype(np.float32)
+        return np.clip(obs, -self._obs_high, self._obs_high)  # a terminating step may leave the box
+
+    def _errors(self) -> tuple[float, float]:
+        obs = self._obs()
+        return float(np.linalg.norm(obs[0:3])), float(np.linalg.norm(obs[3:6]))
+
+    # ---- the gymnasium API ----------------------------------------------------------
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict]:
+        """Sample a plant, a current and a start offset; start on the reference at t = 0."""
+        super().reset(seed=seed)
+        from auvkit.sim.state import make_state
+
+        rng = self.np_random
+        am = 1.0 + rng.uniform(-self.spread[0], self.spread[0], 6)
+        dp = 1.0 + rng.uniform(-self.spread[1], self.spread[1], 6)
+        speed = rng.uniform(0.0, self.max_current)
+        heading = rng.uniform(0.0, 2.0 * math.pi)
+        offset = rng.normal(0.0, self.start_offset, 3) if self.start_offset > 0 else np.zeros(3)
+        current = np.array([speed * math.cos(heading), speed * math.sin(heading), 0.0])
+        plant = self.nominal.scaled(added_mass=am, linear_damping=dp, quadratic_damping=dp)
+        self._p = plant.params(current=current)
+        r0 = self.trajectory.at(0.0)
+        self._x = make_state(r0.position + offset, r0.quaternion, r0.body_velocity)
+        self._t = 0.0
+        self._k = 0
+        info = {"added_mass": am, "damping": dp, "current": current, "t": 0.0}
+        return self._obs(), info
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
+        """Hold the action's wrench for ``control_dt`` and integrate the plant."""
+        from auvkit.core.actuator_kernels import IDEAL
+        from auvkit.core.closed_loop import run_closed_loop
+
+        a = np.asarray(action, dtype=float)
+        if a.shape != self.action_space.shape or not np.all(np.isfinite(a)):
+            raise ConfigError(f"action must be {self.action_space.shape[0]} finite numbers, got {action!r}")
+        tau = self.wrench(a)
+        n_valid = run_closed_loop(
+            self._x,
+            self._p,
+            ck.CONSTANT,
+            tau,
+            IDEAL,
+            np.zeros(1),
+            self._t,
+            self.dt,
+            self.n_sub,
+            False,
+            self.bounds.max_speed,
+            self.bounds.max_rate,
+            self._z,
+            self._tc,
+            self._ta,
+            self._f,
+            self._sig,
+        )
+        self._k += 1
+        diverged = n_valid < self.n_sub + 1
+        if not diverged:
+            self._x = self._z[self.n_sub].copy()
+            self._t = self._k * self.control_dt
+        e_pos, e_att = self._errors() if not diverged else (math.inf, math.inf)
+        failed = diverged or e_pos > self.max_error
+        a_c = np.clip(a, -1.0, 1.0)
+        if failed:
+            reward = -self.failure_penalty
+        else:
+            reward = -(e_pos**2 + self.w_att * e_att**2 + self.w_act * float(a_c @ a_c))
+        truncated = (not failed) and self._k >= self.max_steps
+        info = {
+            "t": self._t,
+            "position_error": e_pos,
+            "attitude_error": e_att,
+            "wrench": tau,
+            "diverged": diverged,
+        }
+        return self._obs(), float(reward), bool(failed), bool(truncated), info
