@@ -29,7 +29,12 @@ Vec3 = Annotated[list[float], Field(min_length=3, max_length=3)]
 
 
 def _finite(values: Any, what: str) -> np.ndarray:
-    arr = np.asarray(values, dtype=float)
+    try:
+        arr = np.asarray(values, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(
+            f"{what} must be numbers (a list, or rows of equal length), got {values!r}"
+        ) from None
     if not np.all(np.isfinite(arr)):
         raise ValueError(f"{what} contains NaN or infinity")
     return arr
@@ -42,7 +47,9 @@ def _matrix(values: Any, n: int, what: str) -> np.ndarray:
         return np.diag(arr)
     if arr.shape == (n, n):
         return arr
-    raise ValueError(f"{what} must be a list of {n} numbers (diagonal) or {n}x{n} rows, got shape {arr.shape}")
+    raise ValueError(
+        f"{what} must be a list of {n} numbers (diagonal) or {n}x{n} rows, got shape {arr.shape}"
+    )
 
 
 def check_spd(mat: np.ndarray, what: str, *, semi: bool = False, tol: float = 1e-12) -> None:
@@ -161,7 +168,9 @@ class DampingConfig(_Strict):
         mat = _matrix(v, 6, "quadratic")
         if np.any(np.diag(mat) < 0):
             i = int(np.argmin(np.diag(mat)))
-            raise ValueError(f"diagonal entry {i} is negative ({mat[i, i]:.4g}): quadratic damping must dissipate")
+            raise ValueError(
+                f"diagonal entry {i} is negative ({mat[i, i]:.4g}): quadratic damping must dissipate"
+            )
         return v
 
     def linear_array(self) -> np.ndarray:
