@@ -43,9 +43,11 @@ def plant_step() -> list[Figure]:
     taus = np.tile(tau, (n, 1))
     traj = np.empty((n + 1, 13))
     rk4_open_loop(x, taus[:10], p, 0.01, 1e9, 1e9, traj)
-    t0 = time.perf_counter()
-    rk4_open_loop(x, taus, p, 0.01, 1e9, 1e9, traj)
-    per_loop = (time.perf_counter() - t0) / n
+    per_loop = float("inf")
+    for _ in range(3):  # best of 3: the machine is shared, a single run is noisy
+        t0 = time.perf_counter()
+        rk4_open_loop(x, taus, p, 0.01, 1e9, 1e9, traj)
+        per_loop = min(per_loop, (time.perf_counter() - t0) / n)
     per_call = time_per_call(lambda: rk4_step(x, tau, p, 0.01, out, k, s))
 
     def numpy_step() -> None:
