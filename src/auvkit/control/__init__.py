@@ -1,6 +1,11 @@
 """Controllers: the adaptive tracking controller and its baselines."""
 
-from auvkit.control.adaptive import AdaptiveTrackingController, FixedModelController, TrackingErrors
+from auvkit.control.adaptive import (
+    AdaptiveTrackingController,
+    FixedModelController,
+    MeasurementNoise,
+    TrackingErrors,
+)
 from auvkit.control.pd import PoseHoldPD
 from auvkit.control.regressor import DOF_NAMES, RegressorTerms, Term, parse_dofs
 
@@ -8,6 +13,7 @@ __all__ = [
     "DOF_NAMES",
     "AdaptiveTrackingController",
     "FixedModelController",
+    "MeasurementNoise",
     "PoseHoldPD",
     "RegressorTerms",
     "Term",

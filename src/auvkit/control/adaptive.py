@@ -65,7 +65,7 @@ from auvkit.model.kinematics import quat_conj, quat_mul, quat_to_rot
 from auvkit.model.vehicle import Vehicle
 from auvkit.sim.blocks import CompiledSpec, Controller
 
-__all__ = ["AdaptiveTrackingController", "FixedModelController", "TrackingErrors"]
+__all__ = ["AdaptiveTrackingController", "FixedModelController", "MeasurementNoise", "TrackingErrors"]
 
 SIGNAL_NAMES = (
     "V",
@@ -100,6 +100,61 @@ class TrackingErrors:
     nu_des_dot: np.ndarray
     k: np.ndarray
     k_des: np.ndarray
+
+
+@dataclass(frozen=True)
+class MeasurementNoise:
+    """Sensor noise the controller sees: Gaussian samples held over ``sample_time``.
+
+    The table of samples is drawn once from ``seed`` (so runs are reproducible and the compiled
+    and Python engines see the same noise) over [t0, t0 + duration]; it is held at its last
+    row afterwards. Attitude noise is a small rotation in body axes, q_meas = q * [1; delta/2]
+    (renormalised).
+
+    Parameters
+    ----------
+    position : float
+        Standard deviation of each NED position component (m).
+    attitude : float
+        Standard deviation of each rotation-vector component (rad).
+    velocity, rate : float
+        Standard deviations of u, v, w (m/s) and p, q, r (rad/s).
+    sample_time : float
+        Hold time of each sample (s).
+    duration, t0 : float
+        Time span covered by the table (s).
+    seed : int
+        Seed of ``numpy.random.default_rng``.
+    """
+
+    position: float = 0.0
+    attitude: float = 0.0
+    velocity: float = 0.0
+    rate: float = 0.0
+    sample_time: float = 0.1
+    duration: float = 1000.0
+    t0: float = 0.0
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        vals = (self.position, self.attitude, self.velocity, self.rate)
+        if not all(np.isfinite(v) and v >= 0 for v in vals):
+            raise ConfigError(f"measurement noise standard deviations must be finite and >= 0, got {vals}")
+        if not (
+            np.isfinite(self.sample_time)
+            and self.sample_time > 0
+            and np.isfinite(self.duration)
+            and self.duration > 0
+        ):
+            raise ConfigError("measurement noise needs sample_time > 0 and duration > 0")
+
+    def table(self) -> np.ndarray:
+        """The flat table of :mod:`auvkit.core.adaptive_kernels` (header + rows)."""
+        n = int(np.ceil(self.duration / self.sample_time)) + 1
+        rng = np.random.default_rng(self.seed)
+        std = np.repeat([self.position, self.attitude, self.velocity, self.rate], [3, 3, 3, 3])
+        rows = rng.normal(size=(n, ak.NOISE_W)) * std
+        return np.concatenate([[n, self.sample_time, self.t0], rows.ravel()])
 
 
 def _per(
@@ -157,6 +212,8 @@ class AdaptiveTrackingController(Controller):
         on the mass terms (give the plant's true M to log the true V).
     theta_true : per parameter, optional
         The true theta used in the logged V2 (defaults to theta0).
+    measurement_noise : MeasurementNoise, optional
+        Noise added to the state the controller sees (the plant is not affected).
     """
 
     signal_names = SIGNAL_NAMES
@@ -180,6 +237,7 @@ class AdaptiveTrackingController(Controller):
         tau_max: Sequence[float] | float | None = None,
         lyapunov_mass: np.ndarray | None = None,
         theta_true: Sequence[float] | None = None,
+        measurement_noise: MeasurementNoise | None = None,
     ) -> None:
         if not hasattr(reference, "reference"):
             raise ConfigError(f"reference must be a trajectory or provide reference(t, x), got {reference!r}")
@@ -224,6 +282,8 @@ class AdaptiveTrackingController(Controller):
         self.lyapunov_mass = np.asarray(lyapunov_mass, dtype=float).reshape(6, 6)
         self.theta_true = self.theta0.copy() if theta_true is None else _per(theta_true, npar, "theta_true")
         self.n_states = npar if self.adapt else 0
+        self.measurement_noise = measurement_noise
+        self._noise = None if measurement_noise is None else measurement_noise.table()
         # full-DOF gain vectors (zero on uncontrolled DOFs)
         self._lam6 = np.zeros(6)
         self._kd6 = np.zeros(6)
@@ -257,6 +317,7 @@ class AdaptiveTrackingController(Controller):
             tau_max=self.tau_max,
             lyapunov_mass=self.lyapunov_mass,
             theta_true=self.theta_true,
+            measurement_noise=self.measurement_noise,
         )
 
     @property
@@ -269,8 +330,24 @@ class AdaptiveTrackingController(Controller):
         return self.theta0.copy() if self.adapt else np.zeros(0)
 
     # ---- the control law (numpy reference implementation) ------------------------------
+    def measure(self, t: float, x: np.ndarray) -> np.ndarray:
+        """The plant state as the controller sees it (x itself without measurement noise)."""
+        if self._noise is None:
+            return x[:13]
+        n, dt_n, t0 = int(self._noise[0]), self._noise[1], self._noise[2]
+        k = int(np.floor((t - t0) / dt_n + 1e-9))
+        k = min(max(k, 0), n - 1)
+        row = self._noise[ak.NOISE_ROWS + ak.NOISE_W * k : ak.NOISE_ROWS + ak.NOISE_W * (k + 1)]
+        xm = np.empty(13)
+        xm[:3] = x[:3] + row[:3]
+        q = quat_mul(x[3:7], np.concatenate([[1.0], 0.5 * row[3:6]]))
+        xm[3:7] = q / np.linalg.norm(q)
+        xm[7:13] = x[7:13] + row[6:12]
+        return xm
+
     def errors(self, t: float, x: np.ndarray) -> TrackingErrors:
-        """y~, nu_d, nu_r, nu_r', s and the reference at (t, x) (eqs. 19-21)."""
+        """y~, nu_d, nu_r, nu_r', s and the reference at (t, x) (eqs. 19-21), from the measured x."""
+        x = self.measure(t, x)
         ref = self.ref.reference(t, x)
         q = x[3:7]
         nu = x[7:13]
@@ -317,7 +394,7 @@ class AdaptiveTrackingController(Controller):
         """Phi at (t, x) in the chosen mode (len(dofs) x n)."""
         e = e or self.errors(t, x)
         if self.regressor == "reference":
-            return self.terms.matrix(e.nu_r_dot, x[7:13], e.nu_r, e.k)
+            return self.terms.matrix(e.nu_r_dot, self.measure(t, x)[7:13], e.nu_r, e.k)
         return self.terms.matrix(e.nu_des_dot, e.nu_des, e.nu_des, e.k_des)
 
     def _theta(self, xc: np.ndarray) -> np.ndarray:
@@ -366,13 +443,14 @@ class AdaptiveTrackingController(Controller):
             g = self.gamma > 0
             th = (xc - self.theta_true)[g]
             v2 = 0.5 * float(np.sum(th * th / self.gamma[g]))
-        nu_t = x[7:13] - e.nu_d
+        xm = self.measure(t, x)
+        nu_t = xm[7:13] - e.nu_d
         return np.array(
             [
                 v1 + v2,
                 v1,
                 v2,
-                float(np.linalg.norm(x[:3] - e.reference.position)),
+                float(np.linalg.norm(xm[:3] - e.reference.position)),
                 2.0 * float(np.arctan2(np.linalg.norm(e.q_err[1:]), abs(e.q_err[0]))),
                 float(np.linalg.norm(nu_t[:3])),
                 float(np.linalg.norm(nu_t[3:])),
@@ -390,7 +468,12 @@ class AdaptiveTrackingController(Controller):
         nz = 13 + self.n_states
         ref_off = ak.H_TERMS + ak.TW * npar
         work = ref_off + ref_data.shape[0]
-        cp = np.zeros(work + ak.N_WORK_FIXED + nz + npar)
+        noise_off = work + ak.N_WORK_FIXED + nz + npar
+        n_noise = 0 if self._noise is None else self._noise.shape[0]
+        cp = np.zeros(noise_off + n_noise)
+        if self._noise is not None:
+            cp[ak.H_NOISE] = noise_off
+            cp[noise_off:] = self._noise
         cp[ak.H_NDOF] = len(self.dofs)
         cp[ak.H_NPAR] = npar
         cp[ak.H_MODE] = ak.REFERENCE if self.regressor == "reference" else ak.DESIRED
@@ -455,6 +538,7 @@ class FixedModelController(AdaptiveTrackingController):
         tau_max: Sequence[float] | float | None = None,
         lyapunov_mass: np.ndarray | None = None,
         theta_true: Sequence[float] | None = None,
+        measurement_noise: MeasurementNoise | None = None,
     ) -> None:
         super().__init__(
             reference,
@@ -469,4 +553,5 @@ class FixedModelController(AdaptiveTrackingController):
             tau_max=tau_max,
             lyapunov_mass=lyapunov_mass,
             theta_true=theta_true,
+            measurement_noise=measurement_noise,
         )

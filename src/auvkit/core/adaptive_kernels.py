@@ -51,6 +51,7 @@ H_SAT = 7  # 1.0: saturate |tau_i| <= TAUMAX_i
 H_REF = 8  # offset of the trajectory data
 H_WORK = 9  # offset of the workspace
 H_NZ = 10  # length of z = [x, theta_hat]
+H_NOISE = 11  # offset of the measurement-noise table (0: none)
 H_DOFS = 12  # 6 slots: controlled DOF indices (the first NDOF are used)
 H_LAM = 18  # Lambda, 6 (by DOF)
 H_KD = 24  # K_D, 6 (by DOF)
@@ -95,8 +96,17 @@ W_RD = 89  # R_d (9)
 W_TAU = 98  # Phi theta_hat - K_D s before saturation (6)
 W_T = 104  # time of the cached evaluation
 W_VALID = 105  # 1.0: the cache holds (W_T, W_Z)
-W_Z = 106  # copy of z (NZ), then Phi^T s (NPAR)
-N_WORK_FIXED = 106
+W_ZM = 106  # the measured plant state (13), when there is measurement noise
+W_Z = 119  # copy of z (NZ), then Phi^T s (NPAR)
+N_WORK_FIXED = 119
+
+# measurement-noise table at cp[H_NOISE]: n samples, sample time, start time, then n rows of
+# NOISE_W values: position (3, m), attitude (3, small rotation vector in body axes, rad), nu (6)
+NOISE_N = 0
+NOISE_DT = 1
+NOISE_T0 = 2
+NOISE_ROWS = 3
+NOISE_W = 12
 
 N_SIGNALS = 8  # V, V1, V2, position_error, attitude_error, velocity_error, angular_velocity_error, s_norm
 
@@ -201,7 +211,7 @@ def _prepare(t, z, cp, w):  # pragma: no cover - compiled
 
 
 @njit(cache=True)
-def _column(z, cp, w, tb, a_off, v_arr, v_off, b_off):  # pragma: no cover - compiled
+def _column(cp, w, tb, a_off, v_arr, v_off, b_off):  # pragma: no cover - compiled
     """Regressor column of the term at ``cp[tb:]`` into the workspace (W_COL)."""
     c = w + W_COL
     for r in range(6):
@@ -277,9 +287,54 @@ def _column(z, cp, w, tb, a_off, v_arr, v_off, b_off):  # pragma: no cover - com
 
 
 @njit(cache=True)
+def noise_index(t, n, dt_n, t0):  # pragma: no cover - compiled
+    """Row of the noise table held at time t (zero-order hold, clipped to the table)."""
+    k = int(math.floor((t - t0) / dt_n + 1e-9))
+    if k < 0:
+        return 0
+    if k > n - 1:
+        return n - 1
+    return k
+
+
+@njit(cache=True)
+def _measure(t, z, cp, w):  # pragma: no cover - compiled
+    """The plant state as the controller measures it: x + noise, q * [1; delta/2] renormalised."""
+    nb = int(cp[H_NOISE])
+    k = noise_index(t, int(cp[nb + NOISE_N]), cp[nb + NOISE_DT], cp[nb + NOISE_T0])
+    r = nb + NOISE_ROWS + NOISE_W * k
+    m = w + W_ZM
+    for i in range(3):
+        cp[m + i] = z[i] + cp[r + i]
+    a0 = z[3]
+    a1 = z[4]
+    a2 = z[5]
+    a3 = z[6]
+    b1 = 0.5 * cp[r + 3]
+    b2 = 0.5 * cp[r + 4]
+    b3 = 0.5 * cp[r + 5]
+    q0 = a0 - a1 * b1 - a2 * b2 - a3 * b3
+    q1 = a1 + a0 * b1 + a2 * b3 - a3 * b2
+    q2 = a2 - a1 * b3 + a0 * b2 + a3 * b1
+    q3 = a3 + a1 * b2 - a2 * b1 + a0 * b3
+    n = math.sqrt(q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3)
+    cp[m + 3] = q0 / n
+    cp[m + 4] = q1 / n
+    cp[m + 5] = q2 / n
+    cp[m + 6] = q3 / n
+    for i in range(6):
+        cp[m + 7 + i] = z[7 + i] + cp[r + 6 + i]
+
+
+@njit(cache=True)
 def _evaluate(t, z, cp, w):  # pragma: no cover - compiled
     """tau before saturation and Phi^T s into the workspace; remember (t, z)."""
-    _prepare(t, z, cp, w)
+    if cp[H_NOISE] != 0.0:
+        _measure(t, z, cp, w)
+        meas = cp[w + W_ZM : w + W_ZM + 13]
+    else:
+        meas = z[:13]
+    _prepare(t, meas, cp, w)
     ndof = int(cp[H_NDOF])
     npar = int(cp[H_NPAR])
     nz = int(cp[H_NZ])
@@ -290,7 +345,7 @@ def _evaluate(t, z, cp, w):  # pragma: no cover - compiled
     if int(cp[H_MODE]) == REFERENCE:
         a_off = w + W_NURD
         b_off = w + W_NUR
-        v_arr = z
+        v_arr = meas
         v_off = 7
     else:
         a_off = w + W_DNUD
@@ -299,7 +354,7 @@ def _evaluate(t, z, cp, w):  # pragma: no cover - compiled
         v_off = w + W_DNU
     for k in range(npar):
         tb = H_TERMS + TW * k
-        _column(z, cp, w, tb, a_off, v_arr, v_off, b_off)
+        _column(cp, w, tb, a_off, v_arr, v_off, b_off)
         th = z[13 + k] if adapt else cp[tb + T_THETA0]
         acc = 0.0
         for d in range(ndof):
@@ -402,15 +457,16 @@ def adaptive_signals(t, z, cp, out):  # pragma: no cover - compiled
                 e = z[13 + k] - cp[tb + T_TRUE]
                 v2 += 0.5 * e * e / g
     ro = w + W_REF
+    meas = cp[w + W_ZM : w + W_ZM + 13] if cp[H_NOISE] != 0.0 else z[:13]
     pe = 0.0
     ve = 0.0
     we = 0.0
     for i in range(3):
-        d = z[i] - cp[ro + tk.O_P + i]
+        d = meas[i] - cp[ro + tk.O_P + i]
         pe += d * d
-        dv = z[7 + i] - cp[w + W_NUD + i]
+        dv = meas[7 + i] - cp[w + W_NUD + i]
         ve += dv * dv
-        dw = z[10 + i] - cp[w + W_NUD + 3 + i]
+        dw = meas[10 + i] - cp[w + W_NUD + 3 + i]
         we += dw * dw
     en = math.sqrt(cp[w + W_QE + 1] ** 2 + cp[w + W_QE + 2] ** 2 + cp[w + W_QE + 3] ** 2)
     out[0] = v1 + v2
