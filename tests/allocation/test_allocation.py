@@ -175,7 +175,7 @@ def test_compiled_box_qp_matches_scipy(vehicle, x, m):
     t6 = np.empty(6)
     allocate(0.0, ap, True, tau6, t6, f)
     ref = constrained_allocation(a.configuration.matrix, tau6[[0, 3, 4, 5]], -a.max_reverse, a.max_forward,
-                                 weights=a.weights)
+                                 weights=a.weights, T_unc=a.configuration.full[[1, 2]], w_unc=a.weights_unc)
     np.testing.assert_allclose(f, ref.forces, atol=1e-5 * max(1.0, np.abs(ref.forces).max()))
     assert np.all(f <= a.max_forward + 1e-9) and np.all(f >= -a.max_reverse - 1e-9)
     np.testing.assert_allclose(t6, a.configuration.full @ f, atol=1e-12)
@@ -246,3 +246,47 @@ def test_thruster_map_round_trip():
     np.testing.assert_allclose(m.rpm_to_force(m.force_to_rpm(f)), f, atol=1e-12)
     with pytest.raises(ConfigError, match="k_forward"):
         ThrusterMap(0.0, 1.0)
+
+
+def test_heave_side_effect_is_suppressed_after_a_vertical_thruster_fails(vehicle):
+    tau6 = np.array([10.0, 0.0, 0.0, 0.4, -0.6, 0.2])
+    plain = ThrustAllocator(vehicle, limits=False, suppress_uncontrolled=False,
+                            failures=[ThrusterFailure("f3", 0.0)])
+    clean = ThrustAllocator(vehicle, limits=False, failures=[ThrusterFailure("f3", 0.0)])
+    tau_plain, _ = plain.apply(1.0, tau6)
+    tau_clean, f = clean.apply(1.0, tau6)
+    assert abs(tau_plain[2]) > 0.1  # f4-f6 alone push in heave while making K and M
+    assert abs(tau_clean[2]) < 1e-8 and f[2] == 0.0
+    np.testing.assert_allclose(tau_clean[[0, 3, 4, 5]], tau6[[0, 3, 4, 5]], atol=1e-9)
+    # with all six thrusters the suppression changes nothing: still eq. (59)
+    full = ThrustAllocator(vehicle, limits=False)
+    T = full.configuration.matrix
+    np.testing.assert_allclose(full.apply(0.0, tau6)[1], np.linalg.pinv(T) @ tau6[[0, 3, 4, 5]], atol=1e-12)
+
+
+def test_simulate_allocated_stops_cleanly_naming_the_dofs(vehicle):
+    from auvkit.allocation import simulate_allocated
+    from auvkit.control import PoseHoldPD
+
+    ctrl = PoseHoldPD(kp=[20, 20, 20, 2, 2, 2], kd=[30, 30, 30, 2, 2, 2], position=[1.0, 0.0, 0.0])
+    alloc = ThrustAllocator(vehicle, failures=[ThrusterFailure("f1", 1.0)])
+    res = simulate_allocated(vehicle, ctrl, alloc, t_final=3.0, dt=0.01)
+    assert res.status == "uncontrollable"
+    assert "f1" in res.message and "surge" in res.message and "yaw" in res.message
+    assert res.t[-1] < 1.0 and len(res.t) == 100
+    assert np.all(np.isfinite(res.forces)) and np.all(np.isfinite(res.x))
+    assert res.meta["engine"] == "compiled"
+
+
+def test_compiled_and_python_engines_agree_with_allocation(vehicle):
+    from auvkit.control import PoseHoldPD
+    from auvkit.sim import simulate
+
+    ctrl = PoseHoldPD(kp=[20, 20, 20, 2, 2, 2], kd=[30, 30, 30, 2, 2, 2], position=[6.0, 0.0, 0.0])
+    alloc = ThrustAllocator(vehicle, failures=[ThrusterFailure("f3", 0.5)])
+    rc = simulate(vehicle, ctrl, actuator=alloc, t_final=2.0, dt=0.01, engine="compiled")
+    rp = simulate(vehicle, ctrl, actuator=alloc, t_final=2.0, dt=0.01, engine="python")
+    np.testing.assert_allclose(rc.x, rp.x, atol=1e-9)
+    np.testing.assert_allclose(rc.forces, rp.forces, atol=1e-6)
+    assert np.max(rc.forces[:, 0]) == pytest.approx(50.0)  # 120 N of surge demand: f1 saturates
+    assert np.all(rc.forces[rc.t >= 0.5, 2] == 0.0)

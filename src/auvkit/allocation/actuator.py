@@ -18,7 +18,7 @@ import numpy as np
 
 from auvkit.allocation.configuration import PAPER_DOFS, configuration_matrix, uncontrollable_dofs
 from auvkit.allocation.constrained import constrained_allocation, priority_weights, regularisation
-from auvkit.allocation.minimum_norm import svd_allocation
+from auvkit.allocation.minimum_norm import suppress_uncontrolled, svd_allocation
 from auvkit.core import allocation_kernels as ak
 from auvkit.errors import ConfigError
 from auvkit.model.vehicle import Vehicle
@@ -73,6 +73,11 @@ class ThrustAllocator(Actuator):
         Thrusters that stop at given times.
     max_forward, max_reverse : (n,) arrays, optional
         Override the vehicle's force limits (N).
+    suppress_uncontrolled : bool
+        Among the exact solutions, pick the one that least disturbs the uncontrolled DOFs (e.g.
+        heave after a vertical thruster fails); with all six bandara thrusters this changes
+        nothing (eq. 59 already has no side effect). See
+        :func:`~auvkit.allocation.minimum_norm.suppress_uncontrolled`.
     lag : bool
         First-order thruster dynamics with the vehicle's ``time_constants`` (s). The lag is
         advanced once per new time value the simulator asks for (a sampled, first-order
@@ -90,6 +95,7 @@ class ThrustAllocator(Actuator):
         failures: Sequence[ThrusterFailure] = (),
         max_forward: np.ndarray | None = None,
         max_reverse: np.ndarray | None = None,
+        suppress_uncontrolled: bool = True,
         lag: bool = False,
     ) -> None:
         self.configuration = configuration_matrix(vehicle, dofs)
@@ -100,6 +106,9 @@ class ThrustAllocator(Actuator):
         self.limits = bool(limits)
         self.H = np.eye(n) if H is None else np.asarray(H, dtype=float)
         self.weights = priority_weights(cfg.dofs, priority)
+        self.suppress = bool(suppress_uncontrolled)
+        self.uncontrolled = tuple(i for i in range(6) if i not in cfg.dofs)
+        self.weights_unc = priority_weights(self.uncontrolled, priority) if self.uncontrolled else np.zeros(0)
         th = vehicle.thrusters
         fwd = np.asarray(th.max_forward if max_forward is None else max_forward, dtype=float).reshape(-1)
         rev = np.asarray(th.max_reverse if max_reverse is None else max_reverse, dtype=float).reshape(-1)
@@ -133,15 +142,31 @@ class ThrustAllocator(Actuator):
             failed = tuple(f.thruster for f in self.failures if f.time <= start)
             T = cfg.without(failed)
             active = np.array([name not in failed for name in cfg.names])
+            Tu = self._unc_rows(failed)
             lost = tuple(uncontrollable_dofs(T[:, active], cfg.dofs)) if active.any() else cfg.dof_names
             P = np.zeros((n, k))
             if not lost:
-                P[active] = svd_allocation(T[:, active], self.H[np.ix_(active, active)]).P
+                Ha = self.H[np.ix_(active, active)]
+                Pa = svd_allocation(T[:, active], Ha).P
+                if Tu is not None:
+                    Pa = suppress_uncontrolled(T[:, active], Tu[:, active], Pa, Ha, self.weights_unc)
+                P[active] = Pa
             lo = np.where(active, -self.max_reverse, 0.0)
             hi = np.where(active, self.max_forward, 0.0)
             Q = T.T @ (self.weights[:, None] * T) + regularisation(T, self.weights) * self.H
+            if Tu is not None:
+                Q = Q + Tu.T @ (self.weights_unc[:, None] * Tu)
             out.append(_Config(float(start), failed, P, T, lo, hi, Q, lost))
         return out
+
+    def _unc_rows(self, failed: Sequence[str]) -> np.ndarray | None:
+        """Rows of T6 of the uncontrolled DOFs (failed columns zero), or None when not suppressing."""
+        if not self.suppress or not self.uncontrolled:
+            return None
+        Tu = self.configuration.full[list(self.uncontrolled)].copy()
+        for name in failed:
+            Tu[:, self.configuration.index(name)] = 0.0
+        return Tu
 
     def _config_at(self, t: float) -> _Config:
         c = self._configs[0]
@@ -170,7 +195,8 @@ class ThrustAllocator(Actuator):
         f = c.P @ tau_k
         if self.limits and (np.any(f < c.lower) or np.any(f > c.upper)):
             f = constrained_allocation(
-                c.T, tau_k, c.lower, c.upper, weights=self.weights, H=self.H, names=self.force_names
+                c.T, tau_k, c.lower, c.upper, weights=self.weights, H=self.H, names=self.force_names,
+                T_unc=self._unc_rows(c.failed), w_unc=self.weights_unc,
             ).forces
         return f
 
@@ -285,8 +311,8 @@ def simulate_allocated(
     if t_loss <= t0:
         raise ConfigError(msg.replace("stopped at", "cannot start at"))
     dt = float(kwargs.get("dt", 0.01))
-    # the last grid point before the loss (the step that would cross it is not taken)
-    t_end = t0 + dt * np.floor((t_loss - t0) / dt * (1 + 1e-12) - 1e-9)
+    # the last grid point strictly before the loss (the step that would reach it is not taken)
+    t_end = t0 + dt * (np.ceil((t_loss - t0) / dt - 1e-9) - 1)
     if t_end <= t0:
         raise ConfigError(msg.replace("stopped at", "cannot start at"))
     res = simulate(vehicle, controller, actuator=allocator, t_final=t_end, t0=t0, **kwargs)

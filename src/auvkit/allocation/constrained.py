@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from auvkit.allocation.configuration import DOF_NAMES, dof_indices
-from auvkit.allocation.minimum_norm import svd_allocation
+from auvkit.allocation.minimum_norm import suppress_uncontrolled, svd_allocation
 from auvkit.errors import ConfigError
 
 __all__ = ["AllocationResult", "DEFAULT_PRIORITY", "constrained_allocation", "priority_weights"]
@@ -81,6 +81,8 @@ def constrained_allocation(
     weights: np.ndarray | None = None,
     H: np.ndarray | None = None,
     names: Sequence[str] | None = None,
+    T_unc: np.ndarray | None = None,
+    w_unc: np.ndarray | None = None,
 ) -> AllocationResult:
     """Thruster forces within ``lower <= f <= upper`` (N) for the wrench ``tau`` (k; N, N m).
 
@@ -99,6 +101,12 @@ def constrained_allocation(
         Thrust-norm weighting (eq. 60, identity by default).
     names : sequence of str, optional
         Thruster names for the ``saturated`` report.
+    T_unc : (u, n) array, optional
+        Rows of T6 of the uncontrolled DOFs: their wrench is driven to zero as far as possible
+        (:func:`~auvkit.allocation.minimum_norm.suppress_uncontrolled`; a term weighted by
+        ``w_unc`` in the bounded problem).
+    w_unc : (u,) array, optional
+        Weights of those rows (all 1 by default).
     """
     T = np.asarray(T, dtype=float)
     k, n = T.shape
@@ -117,7 +125,11 @@ def constrained_allocation(
     if np.any(active):
         Ta = T[:, active]
         try:
-            f_mn = svd_allocation(Ta, H[np.ix_(active, active)]).P @ tau
+            Ha = H[np.ix_(active, active)]
+            P = svd_allocation(Ta, Ha).P
+            if T_unc is not None:
+                P = suppress_uncontrolled(Ta, np.asarray(T_unc)[:, active], P, Ha, w_unc)
+            f_mn = P @ tau
         except ConfigError:
             f_mn = None
         if f_mn is not None and np.all(f_mn >= lo[active]) and np.all(f_mn <= hi[active]):
@@ -127,8 +139,15 @@ def constrained_allocation(
 
             eps = regularisation(T, W)
             L = np.linalg.cholesky(H[np.ix_(active, active)]).T
-            A = np.vstack([np.sqrt(W)[:, None] * Ta, np.sqrt(eps) * L])
-            b = np.concatenate([np.sqrt(W) * tau, np.zeros(int(active.sum()))])
+            rows = [np.sqrt(W)[:, None] * Ta]
+            if T_unc is not None:
+                Tu = np.asarray(T_unc, dtype=float)
+                wu = np.ones(Tu.shape[0]) if w_unc is None else np.asarray(w_unc, dtype=float)
+                rows.append(np.sqrt(wu)[:, None] * Tu[:, active])
+            rows.append(np.sqrt(eps) * L)
+            A = np.vstack(rows)
+            b = np.zeros(A.shape[0])
+            b[:k] = np.sqrt(W) * tau
             sol = lsq_linear(A, b, bounds=(lo[active], hi[active]), method="bvls", tol=1e-14)
             f[active] = sol.x
     achieved = T @ f

@@ -218,7 +218,7 @@ def _loss(actuator: Any, t0: float, t_final: float, dt: float) -> tuple[float, _
         f"stopped at t = {t_loss:g} s: after thruster {who} failed the remaining thrusters cannot "
         f"produce {' and '.join(lost)}"
     )
-    t_end = t0 + dt * np.floor((t_loss - t0) / dt * (1 + 1e-12) - 1e-9)
+    t_end = t0 + dt * (np.ceil((t_loss - t0) / dt - 1e-9) - 1)  # last grid point before the loss
     if t_end <= t0:
         raise ConfigError(msg.replace("stopped at", "cannot start at"))
     return float(t_end), _Loss(float(t_loss), msg)

@@ -18,7 +18,7 @@ import numpy as np
 
 from auvkit.errors import ConfigError
 
-__all__ = ["SVDAllocation", "minimum_norm_allocation", "svd_allocation"]
+__all__ = ["SVDAllocation", "minimum_norm_allocation", "suppress_uncontrolled", "svd_allocation"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -108,3 +108,51 @@ def minimum_norm_allocation(T: np.ndarray, tau: np.ndarray, H: np.ndarray | None
     if tau.shape != (np.asarray(T).shape[0],) or not np.all(np.isfinite(tau)):
         raise ConfigError(f"the wrench must be {np.asarray(T).shape[0]} finite numbers, got {tau!r}")
     return svd_allocation(T, H)(tau)
+
+
+def suppress_uncontrolled(
+    T: np.ndarray,
+    T_unc: np.ndarray,
+    P: np.ndarray,
+    H: np.ndarray | None = None,
+    w_unc: np.ndarray | None = None,
+) -> np.ndarray:
+    """The allocation matrix that, among the exact solutions of T f = tau, least disturbs other DOFs.
+
+    With f = P tau + N z (N an orthonormal basis of the null space of T), z minimises
+    ``|W_u^1/2 T_unc f|^2`` (the least such z): the thrusters' side effect in the uncontrolled DOFs
+    (rows ``T_unc`` of T6, e.g. heave) is removed wherever the null space allows. When the
+    minimum-norm solution has no side effect (bandara with all six thrusters: the heave row is
+    orthogonal to the rows of eq. 61) the result is P itself, i.e. eq. (59).
+
+    Parameters
+    ----------
+    T : (k, n) array
+        Controlled rows.
+    T_unc : (u, n) array
+        Uncontrolled rows of T6.
+    P : (n, k) array
+        A right inverse of T (the minimum-norm one of :func:`svd_allocation`).
+    H : (n, n) array, optional
+        Thrust weighting (eq. 60).
+    w_unc : (u,) array, optional
+        Weights of the uncontrolled rows (all 1 by default).
+    """
+    T = np.asarray(T, dtype=float)
+    k, n = T.shape
+    H = np.eye(n) if H is None else np.asarray(H, dtype=float)
+    T_unc = np.asarray(T_unc, dtype=float).reshape(-1, n)
+    w = np.ones(T_unc.shape[0]) if w_unc is None else np.asarray(w_unc, dtype=float)
+    if T_unc.shape[0] == 0 or not np.any(T_unc):
+        return P
+    _, s, Vt = np.linalg.svd(T, full_matrices=True)
+    rank = int(np.sum(s > 1e-10 * max(s[0], 1e-300)))
+    N = Vt[rank:].T
+    if N.shape[1] == 0:
+        return P
+    A = np.sqrt(w)[:, None] * T_unc
+    # least-squares z (least |z| among equals: a truncated pseudo-inverse, robust to the null
+    # directions that do not reach the uncontrolled DOFs)
+    P_new = P - N @ (np.linalg.pinv(A @ N, rcond=1e-10) @ (A @ P))
+    P_new[np.abs(P_new) < 1e-14 * max(1.0, float(np.abs(P).max()))] = 0.0
+    return P_new

@@ -1,0 +1,161 @@
+"""Thruster failures during the Sec. 5.3 mission (issue 5, part 3; not in the paper).
+
+Four runs of the shipped mission with the constrained allocator:
+
+* nominal: all six thrusters;
+* ``f3`` fails at 30 s: the three remaining vertical thrusters still give roll and pitch, the
+  allocator reconfigures at once and the mission goes on;
+* ``f3`` at 30 s and ``f5`` at 60 s: two diagonal vertical thrusters left, still rank 4
+  (surge, roll, pitch, yaw), with less authority;
+* ``f1`` fails at 40 s: f2 alone must give surge and yaw, which the configuration cannot do
+  independently: the run stops at 40 s with a message naming surge and yaw, and keeps the
+  results up to then.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from auvkit.experiments.base import Claim, ExperimentOutput, Progress
+from auvkit.experiments.mission import load_mission, mission_metrics, run_mission
+
+__all__ = ["CASES", "run"]
+
+NAME = "failures"
+
+#: case name -> failures ((thruster, time s), ...)
+CASES: dict[str, tuple[tuple[str, float], ...]] = {
+    "nominal": (),
+    "f3 at 30 s": (("f3", 30.0),),
+    "f3 at 30 s, f5 at 60 s": (("f3", 30.0), ("f5", 60.0)),
+    "f1 at 40 s": (("f1", 40.0),),
+}
+
+
+def _reconfiguration_gap(res: Any, t_fail: float, dofs: list[int], window: float = 1.0) -> float:
+    """Largest |commanded - applied| (N, N m) over the controlled DOFs in ``window`` s after a failure."""
+    m = (res.t >= t_fail) & (res.t < t_fail + window)
+    if not m.any():
+        return float("nan")
+    return float(np.max(np.abs(res.tau_cmd[m][:, dofs] - res.tau[m][:, dofs])))
+
+
+def _figures(results: dict[str, Any], cfg: Any, out_dir: Path) -> dict[str, Path]:
+    from auvkit.report.figures import new_figure, save_figure
+
+    wp = np.asarray(cfg.waypoints)
+    fig, ax = new_figure(figsize=(7, 6))
+    for name, res in results.items():
+        ax.plot(res.position[:, 0], res.position[:, 1], label=f"{name} ({res.status})")
+        if res.status == "uncontrollable":
+            ax.plot(res.position[-1, 0], res.position[-1, 1], "rx", ms=10)
+    ax.plot(wp[:, 0], wp[:, 1], "ko", label="set-points (Table 7)")
+    ax.plot(cfg.start[0], cfg.start[1], "g^", ms=8, label="start A")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title("Mission paths with thruster failures (x: run stopped, DOF lost)")
+    out = {"failures_path": save_figure(fig, out_dir / "failures_path.png")}
+
+    res = results["f3 at 30 s, f5 at 60 s"]
+    fig, axs = new_figure(2, 1, figsize=(9, 6.5), sharex=True)
+    for i, n in enumerate(res.force_names):
+        axs[0].plot(res.t, res.forces[:, i], label=n)
+    for t_f in (30.0, 60.0):
+        for a in axs:
+            a.axvline(t_f, color="r", lw=0.8, ls=":")
+    axs[0].set_ylabel("thrust (N)")
+    axs[0].legend(fontsize=8, ncol=6)
+    axs[0].grid(True, alpha=0.3)
+    for j, lab in ((3, "K"), (4, "M"), (5, "N")):
+        axs[1].plot(res.t, res.tau_cmd[:, j], label=f"{lab} commanded")
+        axs[1].plot(res.t, res.tau[:, j], "--", label=f"{lab} applied")
+    axs[1].set_ylabel("moment (N m)")
+    axs[1].set_xlabel("t (s)")
+    axs[1].grid(True, alpha=0.3)
+    axs[1].legend(fontsize=7, ncol=3)
+    fig.suptitle("f3 fails at 30 s, f5 at 60 s (dotted): forces reallocated at once")
+    out["failures_forces"] = save_figure(fig, out_dir / "failures_forces.png")
+    return out
+
+
+def run(out_dir: Path, progress: Progress | None = None) -> ExperimentOutput:
+    """Fly the mission with the failure cases of :data:`CASES`; paths, forces, claims."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    base = load_mission()
+    results: dict[str, Any] = {}
+    metrics: dict[str, Any] = {}
+    for i, (name, fails) in enumerate(CASES.items()):
+        if progress:
+            progress(i / (len(CASES) + 1), f"failures: {name}")
+        cfg = base.with_(failures=fails)
+        res = run_mission(cfg)
+        results[name] = res
+        m = mission_metrics(res, cfg)
+        m["message"] = res.message
+        m["failures"] = [{"thruster": n, "time_s": t} for n, t in fails]
+        metrics[name] = m
+    if progress:
+        progress(len(CASES) / (len(CASES) + 1), "failures: figures")
+    figures = _figures(results, base, out_dir)
+    dofs = [0, 3, 4, 5]
+    claims = []
+    for name in ("f3 at 30 s", "f3 at 30 s, f5 at 60 s"):
+        m = metrics[name]
+        res = results[name]
+        gap = max(_reconfiguration_gap(res, t, dofs) for _, t in CASES[name])
+        failed_idx = [res.force_names.index(n) for n, _ in CASES[name]]
+        t_first = min(t for _, t in CASES[name])
+        zero_after = bool(np.all(res.forces[res.t >= t_first + 1e-9][:, failed_idx[0]] == 0.0))
+        claims.append(
+            Claim(
+                NAME, f"{name}: reconfigure at once and finish the mission", "not in the paper",
+                f"{'all' if m['all_reached'] else 'not all'} set-points reached, mission time "
+                f"{m['mission_time_s'] or float('nan'):.1f} s (nominal "
+                f"{metrics['nominal']['mission_time_s'] or float('nan'):.1f} s); failed thruster at 0 N "
+                f"from the failure on: {zero_after}; max |tau_cmd - tau| in the 1 s after: {gap:.3g}",
+                bool(m["all_reached"] and zero_after), "a gap > 0 means the demand exceeded the remaining "
+                "thrusters' limits (surge is given up first)", m["mission_time_s"], "s",
+            )
+        )
+    lost = results["f1 at 40 s"]
+    ok_stop = (lost.status == "uncontrollable" and "surge" in lost.message and "yaw" in lost.message
+               and lost.t[-1] < 40.0 and len(lost.t) > 1)
+    claims.append(
+        Claim(
+            NAME, "f1 at 40 s: clean stop naming the lost DOFs, results kept", "not in the paper",
+            f"status {lost.status!r} at t = {lost.t[-1]:.2f} s: {lost.message}", bool(ok_stop),
+            "f2 alone cannot give surge without yaw (eq. 61 columns 1-2)", float(lost.t[-1]), "s",
+        )
+    )
+    table = []
+    for name, res in results.items():
+        m = metrics[name]
+        table.append({
+            "case": name,
+            "status": res.status,
+            "set-points reached": sum(x is not None for x in m["reach_times_s"]),
+            "mission time (s)": m["mission_time_s"],
+            "path length (m)": m["path_length_m"],
+            "thrust effort (N s)": m["thrust_effort_total_Ns"],
+        })
+    return ExperimentOutput(
+        name=NAME,
+        title="Thruster failures during the Sec. 5.3 mission (immediate reallocation, clean stop)",
+        results=results,
+        claims=claims,
+        metrics=metrics,
+        figures=figures,
+        tables={"failure cases": table},
+        notes=[
+            "Not in the paper: issue 5 asks for failures at given times, immediate reconfiguration and a "
+            "clean stop naming the DOF that cannot be produced any more.",
+            "A failed thruster's force is fixed at 0 N; the allocation matrix of the remaining thrusters is "
+            "precomputed for every interval between failures, so reconfiguration costs nothing at run time.",
+        ],
+    )
