@@ -12,7 +12,7 @@ from auvkit.model import Vehicle, load_vehicle
 
 # The first call of a compiled kernel loads (or builds) its cache: no per-example deadline.
 settings.register_profile(
-    "auvkit", deadline=None, max_examples=60, suppress_health_check=[HealthCheck.too_slow]
+    "auvkit", deadline=None, suppress_health_check=[HealthCheck.too_slow]
 )
 settings.load_profile("auvkit")
 

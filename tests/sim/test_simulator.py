@@ -208,6 +208,8 @@ def test_bad_arguments_are_config_errors(bandara):
         simulate(bandara, None, t_final=-1.0)
     with pytest.raises(ConfigError, match="x0"):
         simulate(bandara, None, t_final=1.0, x0=np.zeros(12))
+    with pytest.raises(ConfigError, match="unit quaternion, its norm is 0"):
+        simulate(bandara, None, t_final=1.0, x0=np.zeros(13))
     with pytest.raises(ConfigError, match="engine"):
         simulate(bandara, None, t_final=1.0, engine="gpu")
     with pytest.raises(ConfigError, match="current"):

@@ -201,6 +201,11 @@ def simulate(
     x0 = np.asarray(x0, dtype=float)
     if x0.shape != (L.N_STATE,) or not np.all(np.isfinite(x0)):
         raise ConfigError(f"x0 must be 13 finite numbers [p_n, q, nu], got shape {x0.shape}")
+    qn = float(np.linalg.norm(x0[L.QUAT : L.QUAT + 4]))
+    if abs(qn - 1.0) > 1e-6:
+        raise ConfigError(
+            f"x0's quaternion x0[3:7] must be a unit quaternion, its norm is {qn:.6g} (use make_state)"
+        )
     cur = _as_func(current, 3, "current")
     dist = _as_func(tau_e, 6, "tau_e")
     n_steps = int(round((t_final - t0) / dt))
