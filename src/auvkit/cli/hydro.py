@@ -393,7 +393,7 @@ def build_cmd(
     components: Path = typer.Option(None, "--components", help="TOML components file (mass distribution)"),
     mass: float = typer.Option(None, "--mass", help="total mass (kg), uniform over the mesh"),
     density: float = typer.Option(None, "--density", help="density (kg/m^3), uniform over the mesh"),
-    cell: float = typer.Option(0.025, "--cell", help="cell size (m) of the generated paper mesh"),
+    cell: float = typer.Option(0.02, "--cell", help="cell size (m) of the generated paper mesh"),
     rho: float = typer.Option(1023.0, "--rho", help="fluid density (kg/m^3), paper Table 3"),
     cd: str = typer.Option("1.0", "--cd", help="drag coefficient(s) for eq. (11)"),
     damping_csv: list[Path] = typer.Option(

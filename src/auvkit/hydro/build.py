@@ -68,7 +68,7 @@ def build_vehicle(
     components: ComponentList | None = None,
     mass: float | None = None,
     density: float | None = None,
-    cell: float = 0.025,
+    cell: float = 0.02,
     rho: float = 1023.0,
     gravity: float = 9.81,
     cd: float | list[float] = 1.0,

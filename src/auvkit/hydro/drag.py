@@ -57,7 +57,9 @@ def projected_areas(mesh: HullMesh, *, resolution: float | None = None) -> np.nd
     return areas
 
 
-def rotational_drag_moments(mesh: HullMesh, center: Sequence[float] = (0.0, 0.0, 0.0)) -> np.ndarray:
+def rotational_drag_moments(
+    mesh: HullMesh, center: Sequence[float] | np.ndarray = (0.0, 0.0, 0.0)
+) -> np.ndarray:
     """sum over windward panels of s^3 dA, s = (e x r) . n, for rotation about x, y, z (m^5).
 
     Averaged over both senses of rotation; ``center`` is the rotation centre (m).
@@ -116,7 +118,7 @@ def empirical_drag(
     *,
     cd: float | Sequence[float] = 1.0,
     rho: float = 1025.0,
-    center: Sequence[float] = (0.0, 0.0, 0.0),
+    center: Sequence[float] | np.ndarray = (0.0, 0.0, 0.0),
     source: str = "<mesh>",
     resolution: float | None = None,
 ) -> DragEstimate:

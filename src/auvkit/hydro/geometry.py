@@ -67,20 +67,13 @@ class Part:
 
     def component(self) -> BoxComponent | CylinderComponent:
         """The same part as a mass-properties component."""
+        base = {"name": self.name, "position": list(self.center), "mass": self.mass}
         if self.shape == "box":
-            return BoxComponent(
-                shape="box", name=self.name, position=list(self.center), size=list(self.size), mass=self.mass
-            )
+            return BoxComponent.model_validate({**base, "shape": "box", "size": list(self.size)})
         axis = [0.0, 0.0, 0.0]
         axis[_AXES[self.axis]] = 1.0
-        return CylinderComponent(
-            shape="cylinder",
-            name=self.name,
-            position=list(self.center),
-            radius=self.size[0],
-            length=self.size[1],
-            axis=axis,
-            mass=self.mass,
+        return CylinderComponent.model_validate(
+            {**base, "shape": "cylinder", "radius": self.size[0], "length": self.size[1], "axis": axis}
         )
 
 
@@ -208,6 +201,10 @@ def mesh_parts(parts: Sequence[Part], cell: float, *, project_iterations: int = 
     vid = np.full(ncell, -1, dtype=np.int64)
     vid[has] = np.arange(int(has.sum()))
     verts = acc[has] / cnt[has][:, None]
+    # each vertex stays inside its own cell (as in dual contouring): projections towards a convex
+    # corner would otherwise make vertices of neighbouring cells coincide
+    cell_lo = lo + cell * np.argwhere(has)
+    margin = 0.02 * cell
     eps = 1e-3 * cell
     for _ in range(project_iterations):
         d = _union_sdf(parts, verts)
@@ -223,6 +220,7 @@ def mesh_parts(parts: Sequence[Part], cell: float, *, project_iterations: int = 
         # a vertex never moves by more than half a cell (creases have no unique gradient)
         norm = np.linalg.norm(step, axis=1, keepdims=True)
         verts = verts - step * np.minimum(1.0, 0.5 * cell / np.maximum(norm, 1e-300))
+        verts = np.clip(verts, cell_lo + margin, cell_lo + cell - margin)
     cells = np.concatenate(quad_cells)
     faces = vid[cells[..., 0], cells[..., 1], cells[..., 2]]
     if np.any(faces < 0):
