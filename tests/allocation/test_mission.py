@@ -1,0 +1,97 @@
+"""The Sec. 5.3 mission: the guided loop, its engines, the experiment's outputs."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from auvkit.allocation.guided import GuidanceProvider, simulate_guided
+from auvkit.errors import ConfigError
+from auvkit.experiments import failures, mission
+
+
+@pytest.fixture(scope="module")
+def cfg():
+    return mission.load_mission()
+
+
+def test_shipped_mission_is_table_7(cfg):
+    # expected answers from the paper: start A and the six set-points of Table 7
+    assert cfg.start == (-8.0, -8.0, -2.0)
+    xs = [-3, 2, 5, 8, 5, 0]
+    ys = [-2, -5, 5, 7, 2, -1]
+    zs = [0, 1, 2, 0, 1, 3]
+    assert [tuple(w) for w in cfg.waypoints] == list(zip(xs, ys, zs, strict=True))
+    assert cfg.max_speed == 0.6  # Table 1
+
+
+def test_mission_reaches_every_set_point_in_order_within_limits(cfg):
+    res = mission.run_mission(cfg)
+    assert res.ok and res.meta["engine"] == "compiled" and res.meta["mission_complete"]
+    m = mission.mission_metrics(res, cfg)
+    rt = m["reach_times_s"]
+    assert all(t is not None for t in rt) and rt == sorted(rt)
+    # each switch happened inside the acceptance radius of that set-point
+    for i, t in enumerate(rt):
+        k = int(np.searchsorted(res.t, t))
+        assert np.linalg.norm(res.position[k] - np.asarray(cfg.waypoints[i])) < cfg.acceptance_radius
+    f = res.forces
+    assert np.all(f <= 50.0 + 1e-9) and np.all(f >= -40.0 - 1e-9)
+    assert np.max(np.abs(res.nu[:, 0])) <= 0.6 + 0.05  # Table 1's top speed, with a little overshoot
+    assert m["path_length_m"] < 1.1 * m["straight_line_length_m"]
+
+
+def test_guided_loop_engines_agree(cfg):
+    short = cfg.with_(t_final=4.0)
+    rc = mission.run_mission(short, engine="compiled")
+    rp = mission.run_mission(short, engine="python")
+    assert rc.meta["engine"] == "compiled" and rp.meta["engine"] == "python"
+    np.testing.assert_allclose(rc.position, rp.position, atol=2e-3)
+    np.testing.assert_allclose(rc.forces, rp.forces, atol=0.5)
+
+
+def test_guided_loop_refuses_a_foreign_reference(cfg):
+    s = mission.build_mission(cfg)
+    other = mission.build_mission(cfg.with_(guidance="los"))
+    with pytest.raises(ConfigError, match="GuidanceProvider"):
+        simulate_guided(s.plant, s.controller, other.guidance, s.allocator, t_final=1.0, x0=s.x0)
+    assert isinstance(s.controller.ref, GuidanceProvider)
+    # outside simulate_guided the provider has no compiled twin: plain simulate() runs Python
+    assert s.controller.compiled_spec() is None
+
+
+def test_bad_mission_file_is_named(tmp_path):
+    p = tmp_path / "m.toml"
+    p.write_text('t_final = 10.0\n[initial]\nposition = [0, 0]\n[controller]\nkd=[1,1,1,1]\nlam=[0,1,1,1]\n'
+                 '[guidance]\nwaypoints = [[1, 2, 3]]\n')
+    with pytest.raises(ConfigError, match=r"\[initial\] position"):
+        mission.load_mission(p)
+    with pytest.raises(ConfigError, match="no such mission file"):
+        mission.load_mission(tmp_path / "nope.toml")
+
+
+def test_mission_experiment_outputs(tmp_path):
+    out = mission.run(tmp_path)
+    assert set(out.figures) == {f"fig{i}" for i in range(16, 23)}
+    for key, path in out.figures.items():
+        assert path == tmp_path / f"{key}.png" and path.stat().st_size > 10_000
+    by_name = {c.name: c for c in out.claims}
+    conv = by_name["position error converges to zero at each set-point"]
+    assert conv.holds is True and conv.value == 6
+    assert by_name["f1 and f2 (surge thrusters) dominate the thrust"].holds is True
+    m = out.metrics["waypoint"]
+    assert set(m["peak_force_N"]) == {"f1", "f2", "f3", "f4", "f5", "f6"}
+    assert m["thrust_effort_total_Ns"] > 0
+    los = out.metrics["los"]
+    assert los["all_reached"]
+    assert len(out.tables["guidance comparison"]) == 2
+
+
+def test_failures_experiment(tmp_path):
+    out = failures.run(tmp_path)
+    lost = out.results["f1 at 40 s"]
+    assert lost.status == "uncontrollable" and "surge and yaw" in lost.message
+    assert lost.t[-1] == pytest.approx(39.98)
+    assert out.results["f3 at 30 s"].ok
+    assert all(c.holds for c in out.claims)
+    assert set(out.figures) == {"failures_path", "failures_forces"}
