@@ -1,5 +1,6 @@
 """Guidance: reference trajectories (and, from issue 5, waypoint guidance and line of sight)."""
 
+from auvkit.guidance.los import LOSGuidance
 from auvkit.guidance.trajectories import (
     AnalyticTrajectory,
     Attitude,
@@ -17,6 +18,7 @@ from auvkit.guidance.trajectories import (
     TrajectoryError,
     WaypointSpline,
 )
+from auvkit.guidance.waypoints import WaypointGuidance
 
 __all__ = [
     "AnalyticTrajectory",
@@ -26,6 +28,7 @@ __all__ = [
     "ConstantPose",
     "Harmonic",
     "Helix",
+    "LOSGuidance",
     "Reference",
     "ReferenceProvider",
     "RotatingAttitude",
@@ -33,5 +36,6 @@ __all__ = [
     "StraightLine",
     "Trajectory",
     "TrajectoryError",
+    "WaypointGuidance",
     "WaypointSpline",
 ]
