@@ -119,23 +119,24 @@ def test_rigid_coriolis_equals_paper_eq7_when_rg_zero(bandara, nu):
 
 
 def test_added_coriolis_equals_eq8_for_diagonal_added_mass():
-    # eq. (8) with a diagonal M_A: alpha = (X_u u, Y_v v, Z_w w), beta = (K_p p, M_q q, N_r r);
-    # the SNAME derivatives are negative (X_u' = -M_A[0,0]), hence C_A = -eq.(8) in M_A terms.
+    """Eq. (8) is written in SNAME derivatives, X_u' = -M_A[0,0] etc., so alpha = -(M_A nu)[:3]."""
     MA = np.diag([12.713, 21.827, 69.689, 0.524, 0.971, 0.212])
     nu = np.array([0.3, -0.2, 0.1, 0.4, -0.5, 0.6])
-    a1, a2, a3 = MA[0, 0] * nu[0], MA[1, 1] * nu[1], MA[2, 2] * nu[2]
-    b1, b2, b3 = MA[3, 3] * nu[3], MA[4, 4] * nu[4], MA[5, 5] * nu[5]
-    expected = np.array(
+    Xu, Yv, Zw, Kp, Mq, Nr = -np.diag(MA)  # the SNAME added-mass derivatives (negative)
+    u, v, w, p, q, r = nu
+    a1, a2, a3 = Xu * u, Yv * v, Zw * w  # eq. (8)'s alpha_i with the off-diagonal terms zero
+    b1, b2, b3 = Kp * p, Mq * q, Nr * r
+    eq8 = np.array(
         [
-            [0, 0, 0, 0, a3, -a2],
-            [0, 0, 0, -a3, 0, a1],
-            [0, 0, 0, a2, -a1, 0],
-            [0, a3, -a2, 0, b3, -b2],
-            [-a3, 0, a1, -b3, 0, b1],
-            [a2, -a1, 0, b2, -b1, 0],
+            [0, 0, 0, 0, -a3, a2],
+            [0, 0, 0, a3, 0, -a1],
+            [0, 0, 0, -a2, a1, 0],
+            [0, -a3, a2, 0, -b3, b2],
+            [a3, 0, -a1, b3, 0, -b1],
+            [-a2, a1, 0, -b2, b1, 0],
         ]
     )
-    np.testing.assert_allclose(coriolis_from_mass(MA, nu), expected, rtol=1e-14, atol=1e-14)
+    np.testing.assert_allclose(coriolis_from_mass(MA, nu), eq8, rtol=1e-14, atol=1e-14)
     np.testing.assert_allclose(coriolis_from_mass(MA, nu)[:3, 3:], -skew(MA[:3, :3] @ nu[:3]), atol=1e-15)
 
 

@@ -155,6 +155,7 @@ def test_vehicle_at_rest_in_a_current_drifts_with_it(bandara, engine):
     assert rel[-1] < tol * np.linalg.norm(vc), f"relative speed {rel[-1]:.3g} m/s"
     assert rel[-1] < 0.65 * rel[len(rel) // 2]  # halves when t doubles (1/t: measured 0.53-0.57)
     assert np.max(np.abs(r.nu[-1, 3:])) < (0.001 if engine == "compiled" else 0.05)  # it stops turning
+    assert np.max(np.abs(np.linalg.norm(r.quaternion, axis=1) - 1.0)) < 1e-12
     # the drift: the vehicle travels downstream
     assert np.dot(r.position[-1], vc) > 0.5 * np.dot(vc, vc) * t_final
 
