@@ -235,3 +235,16 @@ def test_make_state(bandara):
         make_state(attitude=[0, 0, 0, 0])
     with pytest.raises(ConfigError):
         make_state(position=[1, 2])
+
+
+def test_callable_environment_equals_constant_environment(bandara):
+    """A current and a disturbance given as functions of time (Python engine) match the constants."""
+    vc = np.array([0.2, -0.1, 0.05])
+    te = np.array([1.0, -0.5, 0.3, 0.05, -0.02, 0.1])
+    a = simulate(bandara, _pd(bandara), t_final=3.0, dt=0.01, x0=X0, current=vc, tau_e=te, engine="compiled")
+    b = simulate(bandara, _pd(bandara), t_final=3.0, dt=0.01, x0=X0, current=lambda t: vc, tau_e=lambda t: te)
+    assert b.meta["engine"] == "python"
+    np.testing.assert_allclose(a.x, b.x, rtol=0, atol=1e-12)
+    # and the disturbance does act: without it the trajectory differs
+    c = simulate(bandara, _pd(bandara), t_final=3.0, dt=0.01, x0=X0, current=vc, engine="compiled")
+    assert np.max(np.abs(c.x - a.x)) > 1e-3
