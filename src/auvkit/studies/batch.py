@@ -27,7 +27,11 @@ import numpy as np
 from numba import njit, prange
 
 from auvkit.core import layout as L
+from auvkit.core.actuator_kernels import IDEAL as _IDEAL
 from auvkit.core.actuator_kernels import actuate
+from auvkit.core.control_kernels import ADAPTIVE as _ADAPTIVE
+from auvkit.core.control_kernels import CONSTANT as _CONSTANT
+from auvkit.core.control_kernels import PD as _PD
 from auvkit.core.control_kernels import control_derivative, control_output, control_signals
 from auvkit.core.dynamics import N_SCRATCH, plant_rhs, state_is_sane
 from auvkit.core.kinematics import quat_normalize
@@ -120,10 +124,12 @@ def _measure(z, noise, nk, zm):  # pragma: no cover - compiled
 
 @njit(cache=True, nogil=True)
 def _rhs(
-    t, z, zm, p, kind, cp, akind, ap, zdot, tau_cmd, tau, forces, s, hold, noisy, noise, nk
+    t, z, z_x, zm, p, kind, cp, akind, ap, zdot_x, zdot_c, tau_cmd, tau, forces, s, hold, noisy, noise, nk
 ):  # pragma: no cover
     """z' of the closed loop, :func:`auvkit.core.closed_loop.closed_loop_rhs` with a measured state.
 
+    ``z_x`` is the plant part ``z[:13]``, ``zdot_x`` and ``zdot_c`` the plant and controller
+    parts of z' (views made once per run, not per call: a view costs as much as a kernel).
     Without noise the controller sees ``z`` itself (the single-run path); with noise it sees
     ``zm`` (written here), the plant always integrates the true ``z``.
     """
@@ -134,8 +140,8 @@ def _rhs(
     if not hold:
         control_output(kind, t, zc, cp, tau_cmd, s)
     actuate(akind, t, ap, tau_cmd, tau, forces)
-    plant_rhs(z[: L.N_STATE], tau, p, zdot[: L.N_STATE], s)
-    control_derivative(kind, t, zc, cp, zdot[L.N_STATE :], s)
+    plant_rhs(z_x, tau, p, zdot_x, s)
+    control_derivative(kind, t, zc, cp, zdot_c, s)
 
 
 @njit(cache=True, nogil=True)
@@ -197,6 +203,7 @@ def run_one(
         bad point is the last one, as in ``run_closed_loop``).
     """
     nz = z0.shape[0]
+    nx = L.N_STATE
     nf = f_log.shape[1]
     k = np.empty((4, nz))
     zt = np.empty(nz)
@@ -209,6 +216,13 @@ def run_one(
     ff = np.empty(nf)
     sig = np.empty(sig_log.shape[1])
     nk = np.zeros(12)
+    # the views the kernels take, made once
+    z_x = z[:nx]
+    zt_x = zt[:nx]
+    zn_q = zn[3:7]
+    k0, k1, k2, k3 = k[0], k[1], k[2], k[3]
+    k0x, k1x, k2x, k3x = k0[:nx], k1[:nx], k2[:nx], k3[:nx]
+    k0c, k1c, k2c, k3c = k0[nx:], k1[nx:], k2[nx:], k3[nx:]
     noisy = noise[0] != 0.0 or noise[1] != 0.0 or noise[2] != 0.0 or noise[3] != 0.0
     for j in range(nz):
         z[j] = z0[j]
@@ -216,9 +230,9 @@ def run_one(
         t = t0 + i * dt
         if noisy:
             noise_sample(key, i, nk)
-        _rhs(t, z, zm, p, kind, cp, akind, ap, k[0], tc, ta, ff, s, False, noisy, noise, nk)
+        _rhs(t, z, z_x, zm, p, kind, cp, akind, ap, k0x, k0c, tc, ta, ff, s, False, noisy, noise, nk)
         logged = i % stride == 0
-        bad = not state_is_sane(z[: L.N_STATE], max_speed, max_rate)
+        bad = not state_is_sane(z_x, max_speed, max_rate)
         for j in range(6):
             if not np.isfinite(tc[j]):
                 bad = True
@@ -245,23 +259,251 @@ def run_one(
         if i == n_steps:
             break
         for j in range(nz):
-            zt[j] = z[j] + 0.5 * dt * k[0, j]
-        _rhs(t + 0.5 * dt, zt, zm, p, kind, cp, akind, ap, k[1], tc, ta, ff, s, sampled, noisy, noise, nk)
+            zt[j] = z[j] + 0.5 * dt * k0[j]
+        _rhs(
+            t + 0.5 * dt,
+            zt,
+            zt_x,
+            zm,
+            p,
+            kind,
+            cp,
+            akind,
+            ap,
+            k1x,
+            k1c,
+            tc,
+            ta,
+            ff,
+            s,
+            sampled,
+            noisy,
+            noise,
+            nk,
+        )
         for j in range(nz):
-            zt[j] = z[j] + 0.5 * dt * k[1, j]
-        _rhs(t + 0.5 * dt, zt, zm, p, kind, cp, akind, ap, k[2], tc, ta, ff, s, sampled, noisy, noise, nk)
+            zt[j] = z[j] + 0.5 * dt * k1[j]
+        _rhs(
+            t + 0.5 * dt,
+            zt,
+            zt_x,
+            zm,
+            p,
+            kind,
+            cp,
+            akind,
+            ap,
+            k2x,
+            k2c,
+            tc,
+            ta,
+            ff,
+            s,
+            sampled,
+            noisy,
+            noise,
+            nk,
+        )
         for j in range(nz):
-            zt[j] = z[j] + dt * k[2, j]
-        _rhs(t + dt, zt, zm, p, kind, cp, akind, ap, k[3], tc, ta, ff, s, sampled, noisy, noise, nk)
+            zt[j] = z[j] + dt * k2[j]
+        _rhs(t + dt, zt, zt_x, zm, p, kind, cp, akind, ap, k3x, k3c, tc, ta, ff, s, sampled, noisy, noise, nk)
         h6 = dt / 6.0
         for j in range(nz):
-            zn[j] = z[j] + h6 * (k[0, j] + 2.0 * k[1, j] + 2.0 * k[2, j] + k[3, j])
-        quat_normalize(zn[3:7])
+            zn[j] = z[j] + h6 * (k0[j] + 2.0 * k1[j] + 2.0 * k2[j] + k3[j])
+        quat_normalize(zn_q)
         for j in range(nz):
             z[j] = zn[j]
     for j in range(nz):
         z_end[j] = z[j]
     return n_steps + 1
+
+
+@njit(cache=True, nogil=True)
+def _run_row(
+    r,
+    kind,
+    akind,
+    Z0,
+    P,
+    CP,
+    AP,
+    t0,
+    dt,
+    n_steps,
+    sampled,
+    max_speed,
+    max_rate,
+    NOISE,
+    KEYS,
+    stride,
+    Z_LOG,
+    TC_LOG,
+    TA_LOG,
+    F_LOG,
+    SIG_LOG,
+    Z_END,
+    N_VALID,
+):  # pragma: no cover - compiled
+    N_VALID[r] = run_one(
+        Z0[r],
+        P[r],
+        kind,
+        CP[r],
+        akind,
+        AP[r],
+        t0,
+        dt,
+        n_steps,
+        sampled,
+        max_speed,
+        max_rate,
+        NOISE[r],
+        KEYS[r],
+        stride,
+        Z_LOG[r],
+        TC_LOG[r],
+        TA_LOG[r],
+        F_LOG[r],
+        SIG_LOG[r],
+        Z_END[r],
+    )
+
+
+@njit(cache=True, nogil=True)
+def _dispatch_row(
+    r,
+    kind,
+    akind,
+    Z0,
+    P,
+    CP,
+    AP,
+    t0,
+    dt,
+    n_steps,
+    sampled,
+    max_speed,
+    max_rate,
+    NOISE,
+    KEYS,
+    stride,
+    Z_LOG,
+    TC_LOG,
+    TA_LOG,
+    F_LOG,
+    SIG_LOG,
+    Z_END,
+    N_VALID,
+):  # pragma: no cover - compiled
+    """Run row ``r`` of a batch.
+
+    Common (kind, akind) pairs are passed as constants so that the compiler can drop the
+    other kinds' code from the hot loop: the same kernels, the same results, ~1.5x faster.
+    """
+    if kind == _PD and akind == _IDEAL:
+        _run_row(
+            r,
+            _PD,
+            _IDEAL,
+            Z0,
+            P,
+            CP,
+            AP,
+            t0,
+            dt,
+            n_steps,
+            sampled,
+            max_speed,
+            max_rate,
+            NOISE,
+            KEYS,
+            stride,
+            Z_LOG,
+            TC_LOG,
+            TA_LOG,
+            F_LOG,
+            SIG_LOG,
+            Z_END,
+            N_VALID,
+        )
+    elif kind == _ADAPTIVE and akind == _IDEAL:
+        _run_row(
+            r,
+            _ADAPTIVE,
+            _IDEAL,
+            Z0,
+            P,
+            CP,
+            AP,
+            t0,
+            dt,
+            n_steps,
+            sampled,
+            max_speed,
+            max_rate,
+            NOISE,
+            KEYS,
+            stride,
+            Z_LOG,
+            TC_LOG,
+            TA_LOG,
+            F_LOG,
+            SIG_LOG,
+            Z_END,
+            N_VALID,
+        )
+    elif kind == _CONSTANT and akind == _IDEAL:
+        _run_row(
+            r,
+            _CONSTANT,
+            _IDEAL,
+            Z0,
+            P,
+            CP,
+            AP,
+            t0,
+            dt,
+            n_steps,
+            sampled,
+            max_speed,
+            max_rate,
+            NOISE,
+            KEYS,
+            stride,
+            Z_LOG,
+            TC_LOG,
+            TA_LOG,
+            F_LOG,
+            SIG_LOG,
+            Z_END,
+            N_VALID,
+        )
+    else:
+        _run_row(
+            r,
+            kind,
+            akind,
+            Z0,
+            P,
+            CP,
+            AP,
+            t0,
+            dt,
+            n_steps,
+            sampled,
+            max_speed,
+            max_rate,
+            NOISE,
+            KEYS,
+            stride,
+            Z_LOG,
+            TC_LOG,
+            TA_LOG,
+            F_LOG,
+            SIG_LOG,
+            Z_END,
+            N_VALID,
+        )
 
 
 @njit(cache=True, parallel=True)
@@ -290,28 +532,30 @@ def _batch_parallel(
     N_VALID,
 ):  # pragma: no cover - compiled
     for r in prange(Z0.shape[0]):
-        N_VALID[r] = run_one(
-            Z0[r],
-            P[r],
+        _dispatch_row(
+            r,
             kind,
-            CP[r],
             akind,
-            AP[r],
+            Z0,
+            P,
+            CP,
+            AP,
             t0,
             dt,
             n_steps,
             sampled,
             max_speed,
             max_rate,
-            NOISE[r],
-            KEYS[r],
+            NOISE,
+            KEYS,
             stride,
-            Z_LOG[r],
-            TC_LOG[r],
-            TA_LOG[r],
-            F_LOG[r],
-            SIG_LOG[r],
-            Z_END[r],
+            Z_LOG,
+            TC_LOG,
+            TA_LOG,
+            F_LOG,
+            SIG_LOG,
+            Z_END,
+            N_VALID,
         )
 
 
@@ -341,28 +585,30 @@ def _batch_serial(
     N_VALID,
 ):  # pragma: no cover - compiled
     for r in range(Z0.shape[0]):
-        N_VALID[r] = run_one(
-            Z0[r],
-            P[r],
+        _dispatch_row(
+            r,
             kind,
-            CP[r],
             akind,
-            AP[r],
+            Z0,
+            P,
+            CP,
+            AP,
             t0,
             dt,
             n_steps,
             sampled,
             max_speed,
             max_rate,
-            NOISE[r],
-            KEYS[r],
+            NOISE,
+            KEYS,
             stride,
-            Z_LOG[r],
-            TC_LOG[r],
-            TA_LOG[r],
-            F_LOG[r],
-            SIG_LOG[r],
-            Z_END[r],
+            Z_LOG,
+            TC_LOG,
+            TA_LOG,
+            F_LOG,
+            SIG_LOG,
+            Z_END,
+            N_VALID,
         )
 
 
