@@ -65,6 +65,7 @@ class MissionConfig:
     lookahead: float
     limits: bool
     failures: tuple[tuple[str, float], ...] = field(default_factory=tuple)
+    max_rpm: float = 3000.0
     source: str = "mission.toml"
 
     def with_(self, **changes: Any) -> MissionConfig:
@@ -132,6 +133,7 @@ def mission_from_dict(d: dict[str, Any], source: str = "<mission>") -> MissionCo
         lookahead=_floats(g.get("lookahead", 2.0), 1, f"{source} [guidance] lookahead")[0],
         limits=bool(a.get("limits", True)),
         failures=tuple(failures),
+        max_rpm=_floats(a.get("max_rpm", 3000.0), 1, f"{source} [actuator] max_rpm")[0],
         source=source,
     )
     if not (cfg.dt > 0 and cfg.t_final > cfg.dt):
@@ -285,6 +287,13 @@ def mission_metrics(res: Any, cfg: MissionConfig) -> dict[str, Any]:
     path_end = int(np.searchsorted(t, done)) + 1 if done is not None else len(t)
     hold = t >= done if done is not None else np.zeros_like(t, dtype=bool)
     effort = np.sum(np.abs(f), axis=0) * dt
+    from auvkit.allocation import ThrusterMap
+    from auvkit.model.loader import load_vehicle
+
+    th = load_vehicle(cfg.vehicle).thrusters
+    rpm = {n: float(np.max(np.abs(ThrusterMap.from_limits(th.max_forward[i], th.max_reverse[i], cfg.max_rpm)
+                                  .force_to_rpm(f[:, i]))))
+           for i, n in enumerate(names)}
     return {
         "reach_times_s": rt,
         "all_reached": all(x is not None for x in rt),
@@ -293,6 +302,7 @@ def mission_metrics(res: Any, cfg: MissionConfig) -> dict[str, Any]:
         "straight_line_length_m": _straight_length(cfg.start, cfg.waypoints),
         "peak_force_N": {n: float(np.max(np.abs(f[:, i]))) for i, n in enumerate(names)},
         "thrust_effort_Ns": {n: float(effort[i]) for i, n in enumerate(names)},
+        "peak_rpm": rpm,
         "thrust_effort_total_Ns": float(effort.sum()),
         "thrust_energy_N2s": float(np.sum(f * f) * dt),
         "settle_time_after_switch_s": settle_times(res, rt[:-1], [0, 3, 4, 5]),
@@ -560,6 +570,9 @@ def run(out_dir: Path, progress: Progress | None = None) -> ExperimentOutput:
     if progress:
         progress(0.55, "mission: unconstrained allocation (eq. 59)")
     free = run_mission(cfg.with_(limits=False))
+    t6_lam = tuple(0.0 if d == "surge" else 20.0 for d in cfg.dofs)
+    table6 = run_mission(cfg.with_(lam=t6_lam))
+    t6_m = mission_metrics(table6, cfg)
     m = mission_metrics(res, cfg)
     los_m = mission_metrics(los, los_cfg)
     free_m = mission_metrics(free, cfg)
@@ -577,6 +590,17 @@ def run(out_dir: Path, progress: Progress | None = None) -> ExperimentOutput:
             max(free_m["peak_force_N"].values()), "N",
         )
     )
+    t6_reached = sum(x is not None for x in t6_m["reach_times_s"])
+    claims.append(
+        Claim(
+            NAME, "Table 6's attitude gain Lambda = 20 on this mission", "Table 6 is for the 5-DOF circle",
+            f"{t6_reached}/{len(cfg.waypoints)} set-points, demand unattained for "
+            f"{t6_m['allocation']['time_unattained_s']:.0f} s, max roll {t6_m['roll_max_deg']:.0f} deg "
+            f"(chosen Lambda: {m['allocation']['time_unattained_s']:.1f} s, {m['roll_max_deg']:.0f} deg)",
+            None, "why the mission uses its own gains (docs/guidance.md)",
+            t6_m["allocation"]["time_unattained_s"], "s",
+        )
+    )
     if progress:
         progress(1.0, "mission: done")
     comparison = [
@@ -590,9 +614,9 @@ def run(out_dir: Path, progress: Progress | None = None) -> ExperimentOutput:
     return ExperimentOutput(
         name=NAME,
         title="Waypoint mission with optimal thrust allocation (Sec. 5.3, Figs. 16-22)",
-        results={"waypoint": res, "los": los, "unconstrained": free},
+        results={"waypoint": res, "los": los, "unconstrained": free, "table6_attitude_gain": table6},
         claims=claims,
-        metrics={"waypoint": m, "los": los_m, "unconstrained": free_m,
+        metrics={"waypoint": m, "los": los_m, "unconstrained": free_m, "table6_attitude_gain": t6_m,
                  "gains": {"dofs": list(cfg.dofs), "kd": list(cfg.kd), "lam": list(cfg.lam),
                            "gamma": cfg.gamma, "k": cfg.k, "acceptance_radius_m": cfg.acceptance_radius,
                            "uncertainty": cfg.uncertainty}},
