@@ -90,11 +90,11 @@ def test_rotation_kernels_match_numpy(q):
     qn = q / np.linalg.norm(q)
     e = np.empty(3)
     ck.quat_to_euler(q, e)
-    np.testing.assert_allclose(e, mk.quat_to_euler(qn), atol=1e-12)
     back = np.empty(4)
     ck.euler_to_quat(e[0], e[1], e[2], back)
     np.testing.assert_allclose(back, mk.euler_to_quat(*e), atol=1e-15)
-    if abs(R[2, 0]) < 0.999:
+    if abs(R[2, 0]) < 0.999:  # phi and psi are not unique at theta = +-90 deg
+        np.testing.assert_allclose(e, mk.quat_to_euler(qn), atol=1e-12)
         assert min(np.max(np.abs(back - qn)), np.max(np.abs(back + qn))) < 1e-9
     w = np.array([0.3, -1.2, 0.7])
     qd = np.empty(4)
