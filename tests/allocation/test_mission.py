@@ -62,8 +62,8 @@ def test_guided_loop_refuses_a_foreign_reference(cfg):
 
 def test_bad_mission_file_is_named(tmp_path):
     p = tmp_path / "m.toml"
-    p.write_text('t_final = 10.0\n[initial]\nposition = [0, 0]\n[controller]\nkd=[1,1,1,1]\nlam=[0,1,1,1]\n'
-                 '[guidance]\nwaypoints = [[1, 2, 3]]\n')
+    p.write_text('[simulation]\nduration = 10.0\n[initial]\nposition = [0, 0]\n[controller]\nkd=[1,1,1,1]\n'
+                 'lam=[0,1,1,1]\n[trajectory]\ntype = "waypoint_guidance"\nwaypoints = [[1, 2, 3]]\n')
     with pytest.raises(ConfigError, match=r"\[initial\] position"):
         mission.load_mission(p)
     with pytest.raises(ConfigError, match="no such mission file"):

@@ -90,55 +90,62 @@ def _floats(v: Any, n: int | None, where: str) -> tuple[float, ...]:
 
 
 def mission_from_dict(d: dict[str, Any], source: str = "<mission>") -> MissionConfig:
-    """Validate a mission mapping (the TOML layout of ``mission.toml``)."""
-    ini = _get(d, "initial", source)
-    pl = d.get("plant", {})
+    """Validate a mission mapping (the scenario layout of ``sim/scenarios/mission.toml``)."""
+    veh = d.get("vehicle", {})
+    ini = d.get("initial", {})
     c = _get(d, "controller", source)
-    g = _get(d, "guidance", source)
+    g = _get(d, "trajectory", source)
+    sim = _get(d, "simulation", source)
     a = d.get("actuator", {})
-    wps = _get(g, "waypoints", f"{source} [guidance]")
+    where_g = f"{source} [trajectory]"
+    kind = str(g.get("type", "waypoint_guidance"))
+    if kind not in ("waypoint_guidance", "los"):
+        raise ConfigError(f"{where_g} type must be 'waypoint_guidance' or 'los' for a mission, got {kind!r}")
+    wps = _get(g, "waypoints", where_g)
     if not isinstance(wps, list) or not wps:
-        raise ConfigError(f"{source} [guidance] waypoints: a non-empty list of [x, y, z] is needed")
-    waypoints = tuple(_floats(w, 3, f"{source} [guidance] waypoint {i + 1}") for i, w in enumerate(wps))
+        raise ConfigError(f"{where_g} waypoints: a non-empty list of [x, y, z] is needed")
+    waypoints = tuple(_floats(w, 3, f"{where_g} waypoint {i + 1}") for i, w in enumerate(wps))
     failures = []
     for i, f in enumerate(a.get("failures", [])):
         if not isinstance(f, dict) or "thruster" not in f or "time" not in f:
             raise ConfigError(f"{source} [actuator] failures[{i}]: needs thruster = \"name\" and time = s")
         failures.append((str(f["thruster"]), _floats(f["time"], 1, f"{source} [actuator] failures[{i}]")[0]))
     dofs = tuple(str(x) for x in c.get("dofs", ("surge", "roll", "pitch", "yaw")))
-    where_g = f"{source} [guidance]"
-    kind = str(g.get("type", "waypoints"))
-    if kind not in ("waypoints", "los"):
-        raise ConfigError(f"{source} [guidance] type must be 'waypoints' or 'los', got {kind!r}")
+    scale = veh.get("scale", {})
+    if not isinstance(scale, dict):
+        raise ConfigError(f"{source} [vehicle] scale: a table of multipliers is needed")
     cfg = MissionConfig(
-        vehicle=str(d.get("vehicle", "bandara")),
-        t_final=_floats(_get(d, "t_final", source), 1, f"{source} t_final")[0],
-        dt=_floats(d.get("dt", 0.02), 1, f"{source} dt")[0],
+        vehicle=str(veh.get("name", "bandara")),
+        t_final=_floats(_get(sim, "duration", f"{source} [simulation]"), 1, f"{source} duration")[0],
+        dt=_floats(sim.get("dt", 0.02), 1, f"{source} [simulation] dt")[0],
         start=_floats(_get(ini, "position", f"{source} [initial]"), 3, f"{source} [initial] position"),  # type: ignore[arg-type]
-        attitude=_floats(ini.get("attitude", [0, 0, 0]), 3, f"{source} [initial] attitude"),  # type: ignore[arg-type]
-        uncertainty={k: _floats(pl[k], 1, f"{source} [plant] {k}")[0]
-                     for k in ("added_mass", "linear_damping", "quadratic_damping", "mass") if k in pl},
+        attitude=tuple(math.radians(x) for x in _floats(ini.get("euler_deg", [0, 0, 0]), 3,
+                                                        f"{source} [initial] euler_deg")),  # type: ignore[arg-type]
+        uncertainty={k: _floats(v, 1, f"{source} [vehicle] scale.{k}")[0] for k, v in scale.items()},
         dofs=dofs,
         kd=_floats(_get(c, "kd", f"{source} [controller]"), len(dofs), f"{source} [controller] kd"),
         lam=_floats(_get(c, "lam", f"{source} [controller]"), len(dofs), f"{source} [controller] lam"),
         gamma=_floats(c.get("gamma", 0.5), 1, f"{source} [controller] gamma")[0],
         regressor=str(c.get("regressor", "reference")),
-        guidance=kind,
+        guidance="los" if kind == "los" else "waypoints",
         waypoints=waypoints,  # type: ignore[arg-type]
-        k=_floats(g.get("k", 0.2), 1, f"{source} [guidance] k")[0],
-        max_speed=_floats(g.get("max_speed", 0.6), 1, f"{source} [guidance] max_speed")[0],
+        k=_floats(g.get("k", 0.2), 1, f"{where_g} k")[0],
+        max_speed=_floats(g.get("max_speed", 0.6), 1, f"{where_g} max_speed")[0],
         acceptance_radius=_floats(g.get("acceptance_radius", 0.5), 1, f"{where_g} acceptance_radius")[0],
         theta_max=math.radians(_floats(g.get("theta_max_deg", 45.0), 1, f"{where_g} theta_max_deg")[0]),
         speed_law=str(g.get("speed_law", "aligned")),
-        lookahead=_floats(g.get("lookahead", 2.0), 1, f"{source} [guidance] lookahead")[0],
+        lookahead=_floats(g.get("lookahead", 2.0), 1, f"{where_g} lookahead")[0],
         limits=bool(a.get("limits", True)),
         failures=tuple(failures),
         max_rpm=_floats(a.get("max_rpm", 3000.0), 1, f"{source} [actuator] max_rpm")[0],
         source=source,
     )
+    bad = set(cfg.uncertainty) - {"mass", "added_mass", "linear_damping", "quadratic_damping"}
+    if bad:
+        raise ConfigError(f"{source} [vehicle] scale: unknown multiplier(s) {', '.join(sorted(bad))}")
     if not (cfg.dt > 0 and cfg.t_final > cfg.dt):
         raise ConfigError(
-            f"{source}: need dt > 0 and t_final > dt, got dt = {cfg.dt}, t_final = {cfg.t_final}"
+            f"{source}: need dt > 0 and duration > dt, got dt = {cfg.dt}, duration = {cfg.t_final}"
         )
     return cfg
 
