@@ -59,3 +59,12 @@ def test_bad_input():
         LOSGuidance([[1.0, 0, 0]], start=[0, 0, 0], lookahead=0.0)
     with pytest.raises(ConfigError, match="start"):
         LOSGuidance([[1.0, 0, 0]], start=[0, float("nan"), 0])
+
+
+def test_start_defaults_to_the_first_position():
+    g = LOSGuidance([[10.0, 0, 0]], start=None)
+    out = g.reference(_x([0.0, 3.0, 0]))  # the path runs from (0, 3, 0) to (10, 0, 0)
+    assert out[O_PSI] == pytest.approx(math.atan2(-3.0, 10.0))
+    np.testing.assert_allclose(g.path[0], [0.0, 3.0, 0.0])
+    g.reset()
+    assert g.path is None

@@ -313,6 +313,8 @@ def simulate_guided(
         g = np.zeros((n, len(GUIDANCE_SIGNALS)))
         ref_at = controller.reference_offset(cspec) + tk.POS
         gkind = G_LOS if isinstance(guidance, LOSGuidance) else G_WAYPOINT
+        if isinstance(guidance, LOSGuidance) and guidance.path is None:
+            guidance.set_start(x0[:3])
         wp = guidance.path if isinstance(guidance, LOSGuidance) else guidance.waypoints
         gs = guidance.state.copy()
         n_valid = run_guided_loop(

@@ -134,8 +134,9 @@ class LOSGuidance(GuidanceReference):
     ----------
     waypoints : (m, 3) array
         Waypoints in NED (m), visited in order.
-    start : (3,) array
-        Where the path begins (m, NED): the vehicle's start position.
+    start : (3,) array or None
+        Where the path begins (m, NED), normally the vehicle's start position; None: the
+        position where the guidance is first evaluated in a run.
     lookahead : float
         Lookahead distance Delta (m); Fossen recommends 1.5-2.5 vehicle lengths and more.
     k : float
@@ -151,7 +152,7 @@ class LOSGuidance(GuidanceReference):
     def __init__(
         self,
         waypoints: Sequence[Sequence[float]] | np.ndarray,
-        start: Sequence[float] | np.ndarray,
+        start: Sequence[float] | np.ndarray | None,
         *,
         lookahead: float = 2.0,
         k: float = 0.2,
@@ -159,9 +160,6 @@ class LOSGuidance(GuidanceReference):
         acceptance_radius: float = 0.5,
         theta_max: float = math.radians(45.0),
     ) -> None:
-        s = np.asarray(start, dtype=float).reshape(-1)
-        if s.shape != (3,) or not np.all(np.isfinite(s)):
-            raise ConfigError(f"LOS start must be a finite [x, y, z] (m, NED), got {start!r}")
         wp = np.asarray(waypoints, dtype=float)
         gp = np.zeros(N_GP)
         gp[G_K] = _check_positive("k", k)
@@ -172,18 +170,34 @@ class LOSGuidance(GuidanceReference):
         if theta_max >= math.pi / 2:
             raise ConfigError("guidance theta_max must be below pi/2 (Euler singularity)")
         super().__init__(wp, gp)
+        self.fixed_start = start is not None
+        self.path: np.ndarray | None = None
+        if start is not None:
+            self.set_start(start)
+        self.state[S_INDEX] = 1.0
+
+    def set_start(self, start: Sequence[float] | np.ndarray) -> None:
+        """Begin the polyline at ``start`` (m, NED)."""
+        s = np.asarray(start, dtype=float).reshape(-1)
+        if s.shape != (3,) or not np.all(np.isfinite(s)):
+            raise ConfigError(f"LOS start must be a finite [x, y, z] (m, NED), got {start!r}")
         poly = np.vstack([s, self.waypoints])
         seg = np.linalg.norm(np.diff(poly, axis=0), axis=1)
         if np.any(seg < 1e-9):
             i = int(np.argmin(seg))
-            raise ConfigError(f"LOS waypoint {i + 1} coincides with the previous point: no path direction")
+            where = "the start point" if i == 0 else f"waypoint {i}"
+            raise ConfigError(f"LOS waypoint {i + 1} coincides with {where}: no path direction")
         self.path = poly
-        self.state[S_INDEX] = 1.0
 
     def reset(self) -> None:
-        """Back to the first segment."""
+        """Back to the first segment (and, without a fixed start, forget the start point)."""
         super().reset()
         self.state[S_INDEX] = 1.0
+        if not self.fixed_start:
+            self.path = None
 
     def _kernel(self, p: np.ndarray, euler: np.ndarray, out: np.ndarray) -> None:
+        if self.path is None:
+            self.set_start(p)
+        assert self.path is not None
         los_step(p, euler, self.path, self.gp, self.state, out)
