@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import trimesh
+from hypothesis import given
+from hypothesis import strategies as st
 
 from auvkit.errors import ConfigError
 from auvkit.hydro import (
@@ -151,3 +153,45 @@ def test_mesh_needs_density_or_mass():
     box = trimesh.creation.box((1.0, 1.0, 1.0))
     with pytest.raises(ConfigError, match="exactly one of density"):
         mass_properties_from_mesh(box)
+
+
+_coord = st.floats(-1.0, 1.0, allow_nan=False)
+_len = st.floats(0.05, 1.0, allow_nan=False)
+
+
+@given(
+    size=st.tuples(_len, _len, _len),
+    angles=st.tuples(st.floats(-3.1, 3.1), st.floats(-1.5, 1.5), st.floats(-3.1, 3.1)),
+    shift=st.tuples(_coord, _coord, _coord),
+)
+def test_rigid_motion_of_a_mesh_transforms_mass_properties(size, angles, shift):
+    box = trimesh.creation.box(size)
+    base = mass_properties_from_mesh(box, density=1000.0)
+    T = trimesh.transformations.euler_matrix(*angles)
+    T[:3, 3] = shift
+    moved = box.copy()
+    moved.apply_transform(T)
+    mp = mass_properties_from_mesh(moved, density=1000.0)
+    R = T[:3, :3]
+    scale = float(np.max(base.inertia))
+    assert mp.mass == pytest.approx(base.mass, rel=1e-9)
+    np.testing.assert_allclose(mp.center_of_gravity, shift, atol=1e-9)
+    np.testing.assert_allclose(mp.inertia, R @ base.inertia @ R.T, atol=1e-9 * scale)
+
+
+@given(
+    st.lists(
+        st.tuples(st.floats(0.1, 10.0), st.tuples(_coord, _coord, _coord), st.tuples(_len, _len, _len)),
+        min_size=1,
+        max_size=6,
+    )
+)
+def test_component_inertia_is_physical_and_minimal_about_the_cg(parts):
+    comps = [{"shape": "box", "mass": m, "position": list(p), "size": list(s)} for m, p, s in parts]
+    mp = mass_properties_from_components(comps)
+    ev = np.sort(np.linalg.eigvalsh(mp.inertia))
+    assert ev[0] > 0
+    assert ev[0] + ev[1] >= ev[2] * (1 - 1e-9)  # triangle inequality of a rigid body
+    other = mp.center_of_gravity + np.array([0.1, -0.2, 0.3])
+    assert np.trace(mp.inertia_about(other)) > np.trace(mp.inertia)
+    assert mp.mass == pytest.approx(sum(m for m, _, _ in parts))

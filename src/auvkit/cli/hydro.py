@@ -156,7 +156,11 @@ def mass_cmd(
     base: str = _BASE,
     json_out: bool = _JSON,
 ) -> None:
-    """Mass, CG, inertia tensor, displaced volume and centre of buoyancy (paper Sec. 3.1, eq. 16)."""
+    """Mass, CG, inertia tensor, displaced volume and centre of buoyancy (paper Sec. 3.1, eq. 16).
+
+    With --write the rigid body of the file is replaced and its body origin placed at the new CG;
+    the file's added mass and thruster positions are kept as they are.
+    """
     from auvkit.hydro import (
         load_components,
         load_mesh,
@@ -362,6 +366,9 @@ def drag_cmd(
 def mesh_cmd(
     out: Path = typer.Argument(..., help="file to write (.stl, .obj, .ply)"),
     cell: float = typer.Option(0.025, "--cell", help="surface-nets cell size (m)"),
+    components_out: Path = typer.Option(
+        None, "--components-out", help="also write the vehicle's parts as a TOML components file"
+    ),
     json_out: bool = _JSON,
 ) -> None:
     """Write the generated closed mesh of the representative paper vehicle (Table 1 size)."""
@@ -375,10 +382,25 @@ def mesh_cmd(
     _, report = checked_mesh(hull, "paper vehicle mesh")
     with atomic_path(out) as tmp:
         hull.to_trimesh().export(str(tmp), file_type=suffix)
+    written = [str(out)]
+    if components_out is not None:
+        import tomli_w
+
+        from auvkit.hydro import paper_vehicle_components
+        from auvkit.io.atomic import write_text
+
+        comps = paper_vehicle_components().model_dump(exclude_none=True, by_alias=True)
+        header = (
+            "# Parts of the representative paper vehicle (auvkit hydro mesh); masses in kg, lengths in m.\n"
+        )
+        write_text(components_out, header + tomli_w.dumps(comps))
+        written.append(str(components_out))
     if json_out:
-        print_json({**report.as_dict(), "written": str(out), "bounds": hull.bounds()})
+        print_json({**report.as_dict(), "written": written, "bounds": hull.bounds()})
         return
     b = hull.bounds()
+    if components_out is not None:
+        _written(components_out)
     console.print(
         f"wrote {out}: {report.faces} quads ({2 * report.faces} triangles in the file), volume "
         f"{report.volume:.5g} m^3, size {' x '.join(f'{x:.3f}' for x in b[1] - b[0])} m"
@@ -397,7 +419,9 @@ def build_cmd(
     rho: float = typer.Option(1023.0, "--rho", help="fluid density (kg/m^3), paper Table 3"),
     cd: str = typer.Option("1.0", "--cd", help="drag coefficient(s) for eq. (11)"),
     damping_csv: list[Path] = typer.Option(
-        None, "--damping-csv", help="fit these CSVs for damping (repeatable)"
+        None,
+        "--damping-csv",
+        help="fit these CSVs (a, b >= 0) instead of eq. (11) for their DOFs (repeatable)",
     ),
     neutral: bool = typer.Option(
         True, "--neutral/--mesh-buoyancy", help="B = W (paper), or B = rho g V of the mesh"

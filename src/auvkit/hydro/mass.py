@@ -78,9 +78,9 @@ class MassProperties:
     def products_of_inertia(self) -> dict[str, float]:
         """Ixy, Ixz, Iyz = int x y dm, ... (kg m^2) about the CG."""
         return {
-            "Ixy": float(-self.inertia[0, 1]),
-            "Ixz": float(-self.inertia[0, 2]),
-            "Iyz": float(-self.inertia[1, 2]),
+            "Ixy": 0.0 - float(self.inertia[0, 1]),
+            "Ixz": 0.0 - float(self.inertia[0, 2]),
+            "Iyz": 0.0 - float(self.inertia[1, 2]),
         }
 
     @property
