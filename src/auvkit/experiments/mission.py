@@ -329,7 +329,7 @@ def _setpoint_series(res: Any, cfg: MissionConfig) -> np.ndarray:
     return np.asarray(cfg.waypoints)[idx]
 
 
-def _figures(res: Any, los: Any, cfg: MissionConfig, out_dir: Path) -> dict[str, Path]:
+def _figures(res: Any, los: Any, cfg: MissionConfig, out_dir: Path, free: Any = None) -> dict[str, Path]:
     from auvkit.report.figures import new_figure, save_figure
 
     out: dict[str, Path] = {}
@@ -447,15 +447,19 @@ def _figures(res: Any, los: Any, cfg: MissionConfig, out_dir: Path) -> dict[str,
     fig.suptitle("Fig. 21: forces and torques (dotted: set-point switches)")
     out["fig21"] = save_figure(fig, out_dir / "fig21.png")
 
-    fig, ax = new_figure(figsize=(9, 4.5))
-    for i, n in enumerate(res.force_names):
-        ax.plot(t, res.forces[:, i], label=n)
-    ax.set_xlabel("t (s)")
-    ax.set_ylabel("thrust (N)")
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8, ncol=6)
-    lim = " within 50 N forward / 40 N reverse" if cfg.limits else " (unconstrained)"
-    fig.suptitle(f"Fig. 22: the six thruster forces, allocation{lim}")
+    runs = [(res, "constrained allocation (limits 50 N fwd / 40 N rev)" if cfg.limits else "eq. (59)")]
+    if free is not None:
+        runs.append((free, "unconstrained, eq. (59) (the paper's Fig. 22)"))
+    fig, axs = new_figure(len(runs), 1, figsize=(9, 3.6 * len(runs)), sharex=True, squeeze=False)
+    for ax, (r, title) in zip(axs[:, 0], runs, strict=True):
+        for i, n in enumerate(r.force_names):
+            ax.plot(r.t, r.forces[:, i], label=n)
+        ax.set_ylabel("thrust (N)")
+        ax.set_title(title, fontsize=10)
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8, ncol=6)
+    axs[-1, 0].set_xlabel("t (s)")
+    fig.suptitle("Fig. 22: the six thruster forces")
     out["fig22"] = save_figure(fig, out_dir / "fig22.png")
     return out
 
@@ -585,7 +589,7 @@ def run(out_dir: Path, progress: Progress | None = None) -> ExperimentOutput:
     free_m = mission_metrics(free, cfg)
     if progress:
         progress(0.7, "mission: figures")
-    figures = _figures(res, los, cfg, out_dir)
+    figures = _figures(res, los, cfg, out_dir, free)
     claims = _claims(m, los_m, cfg)
     claims.append(
         Claim(
