@@ -36,7 +36,11 @@ def test_fit_damping_writes_vehicle_and_plots(tmp_path):
     q = np.diag(cfg.damping.quadratic_array())
     assert q[3] == pytest.approx(0.2931, abs=5e-4)  # roll from Table 5
     assert q[0] == pytest.approx(32.10, abs=0.005)
-    assert len(list((tmp_path / "figs").glob("*.png"))) == 2
+    names = sorted(p.name for p in (tmp_path / "figs").glob("*.png"))
+    assert names == sorted(
+        [f"damping-{d}.png" for d in ("surge", "sway", "heave", "roll", "pitch", "yaw")]
+        + ["damping-table4_linear.png", "damping-table5_angular.png"]
+    )
 
 
 def test_bad_csv_exit_2_no_traceback(tmp_path):

@@ -73,7 +73,9 @@ def fit_damping_cmd(
     ),
     terms: str = typer.Option("both", "--terms", help="both (a v|v| + b v), quadratic or linear"),
     nonneg: bool = typer.Option(False, "--nonneg", help="constrain a, b >= 0"),
-    plot: Path = typer.Option(None, "--plot", help="folder for one PNG per CSV (paper Figs. 4-5)"),
+    plot: Path = typer.Option(
+        None, "--plot", help="folder for one PNG per DOF and one per CSV (paper Figs. 4-5)"
+    ),
     write: Path = _WRITE,
     base: str = _BASE,
     json_out: bool = _JSON,
@@ -95,8 +97,10 @@ def fit_damping_cmd(
             groups.append((p, got))
     outputs = []
     if plot is not None:
-        from auvkit.hydro.plots import plot_fit_panels
+        from auvkit.hydro.plots import plot_damping_fit, plot_fit_panels
 
+        for d, f in fits.items():
+            outputs.append(str(plot_damping_fit(f, Path(plot) / f"damping-{d}.png")))
         for p, got in groups:
             outputs.append(
                 str(plot_fit_panels(got, Path(plot) / f"damping-{Path(p).stem}.png", f"Damping fits: {p}"))

@@ -11,7 +11,7 @@ import numpy as np
 from auvkit.hydro.damping import ANGULAR_DOFS, LINEAR_DOFS, DampingFit, units
 from auvkit.io.atomic import atomic_path
 
-__all__ = ["plot_damping_fits", "plot_fit_panels"]
+__all__ = ["plot_damping_fit", "plot_damping_fits", "plot_fit_panels"]
 
 
 def _save(fig: Any, path: str | Path) -> Path:
@@ -50,6 +50,11 @@ def plot_fit_panels(fits: Mapping[str, DampingFit], path: str | Path, title: str
     if title:
         fig.suptitle(title)
     return _save(fig, path)
+
+
+def plot_damping_fit(fit: DampingFit, path: str | Path) -> Path:
+    """One DOF's samples and fitted curve F = a v|v| + b v as a PNG at ``path``."""
+    return plot_fit_panels({fit.dof or "dof": fit}, path)
 
 
 def plot_damping_fits(
