@@ -103,7 +103,11 @@ def fit_damping_cmd(
             outputs.append(str(plot_damping_fit(f, Path(plot) / f"damping-{d}.png")))
         for p, got in groups:
             outputs.append(
-                str(plot_fit_panels(got, Path(plot) / f"damping-{Path(p).stem}.png", f"Damping fits: {p}"))
+                str(
+                    plot_fit_panels(
+                        got, Path(plot) / f"damping-{Path(p).stem}.png", f"Damping fits: {Path(p).name}"
+                    )
+                )
             )
     if write is not None:
         from auvkit.hydro.vehicle_file import update_vehicle_file, with_damping

@@ -34,7 +34,7 @@ def plot_fit_panels(fits: Mapping[str, DampingFit], path: str | Path, title: str
     items = list(fits.items())
     if not items:
         raise ValueError("no fits to plot")
-    fig, axes = plt.subplots(1, len(items), figsize=(4.2 * len(items), 3.6), squeeze=False)
+    fig, axes = plt.subplots(1, len(items), figsize=(4.6 * len(items), 3.9), squeeze=False)
     for ax, (dof, fit) in zip(axes[0], items, strict=True):
         u = units(dof)
         vmax = float(np.max(np.abs(fit.velocity))) * 1.05
@@ -44,10 +44,12 @@ def plot_fit_panels(fits: Mapping[str, DampingFit], path: str | Path, title: str
         ax.plot(grid, fit.predict(grid), "-", label=f"{fit.a:.4g} v|v| + {fit.b:.4g} v")
         ax.set_xlabel(f"{dof} velocity ({u['velocity']})")
         ax.set_ylabel(f"damping ({u['force']})")
-        ax.set_title(f"{dof}: R$^2$ = {fit.r2:.5f}, rms = {fit.rms:.3g} {u['force']}")
+        ax.set_title(f"{dof}\nR$^2$ = {fit.r2:.5f}, rms = {fit.rms:.2g} {u['force']}", fontsize=10)
         ax.grid(True, alpha=0.3)
         ax.legend(loc="upper left", fontsize=8)
+    fig.tight_layout()
     if title:
+        fig.subplots_adjust(top=0.78)
         fig.suptitle(title)
     return _save(fig, path)
 
