@@ -290,3 +290,21 @@ def test_compiled_and_python_engines_agree_with_allocation(vehicle):
     np.testing.assert_allclose(rc.forces, rp.forces, atol=1e-6)
     assert np.max(rc.forces[:, 0]) == pytest.approx(50.0)  # 120 N of surge demand: f1 saturates
     assert np.all(rc.forces[rc.t >= 0.5, 2] == 0.0)
+
+
+def test_first_order_thruster_lag(vehicle):
+    import dataclasses
+
+    th = dataclasses.replace(vehicle.thrusters, time_constants=np.full(6, 0.5))
+    v = dataclasses.replace(vehicle, thrusters=th)
+    a = ThrustAllocator(v, limits=False, lag=True)
+    assert a.compiled_spec() is None  # the lag runs in the Python engine only
+    tau6 = np.array([10.0, 0, 0, 0, 0, 0])
+    _, f0 = a.apply(0.0, tau6)
+    assert np.all(f0 == 0.0)  # starts at rest
+    _, f = a.apply(0.5, tau6)  # one time constant later: 1 - 1/e of the command
+    np.testing.assert_allclose(f[:2], 5.0 * (1 - np.exp(-1.0)), rtol=1e-12)
+    _, f_same = a.apply(0.5, tau6)  # same time: no second update
+    np.testing.assert_array_equal(f, f_same)
+    with pytest.raises(ConfigError, match="time_constant"):
+        ThrustAllocator(vehicle, lag=True)

@@ -159,10 +159,10 @@ def configuration_matrix(
     full = np.vstack([dirs.T, np.cross(pos, dirs).T])
     full[np.abs(full) < 1e-15] = 0.0
     cfg = ThrustConfiguration(names=tuple(th.names), dofs=idx, full=full)
-    bad = uncontrollable_dofs(cfg.matrix, idx)
-    if bad:
+    lost = uncontrollable_dofs(cfg.matrix, idx)
+    if lost:
         raise ConfigError(
-            f"the thruster configuration cannot produce {' and '.join(bad)} independently of the other "
+            f"the thruster configuration cannot produce {' and '.join(lost)} independently of the other "
             f"requested DOFs ({', '.join(cfg.dof_names)}); drop it from the controlled DOFs"
         )
     return cfg

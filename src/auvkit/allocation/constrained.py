@@ -48,7 +48,7 @@ def priority_weights(dofs: Sequence[int], priority: Mapping[str, float] | None =
 
 def regularisation(T: np.ndarray, W: np.ndarray) -> float:
     """eps of the thrust-norm term: EPS_REL * min(W) * gamma_1(T)^2."""
-    s = np.linalg.norm(T, 2)
+    s = float(np.linalg.norm(T, 2))
     return EPS_REL * float(np.min(W)) * max(s * s, 1e-12)
 
 

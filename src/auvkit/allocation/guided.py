@@ -33,6 +33,7 @@ from auvkit.core.dynamics import N_SCRATCH, state_is_sane
 from auvkit.core.kinematics import euler_to_quat, quat_normalize, quat_to_euler, quat_to_rot
 from auvkit.errors import ConfigError
 from auvkit.guidance.los import LOSGuidance, los_step
+from auvkit.guidance.trajectories import ReferenceProvider
 from auvkit.guidance.waypoints import (
     N_OUT,
     O_PHI,
@@ -149,7 +150,7 @@ def run_guided_loop(
     return n_steps + 1
 
 
-class GuidanceProvider:
+class GuidanceProvider(ReferenceProvider):
     """A guidance law as the reference of a tracking controller (``reference(t, x)``).
 
     The Python-engine twin of :func:`reference_from_guidance`. The guidance output is
@@ -286,6 +287,7 @@ def simulate_guided(
         prov._compiling = False
     aspec = actuator.compiled_spec()
     compiled = cspec is not None and aspec is not None and engine != "python"
+    ctrl: Any = controller
     if engine == "compiled" and not compiled:
         raise ConfigError("the compiled guided loop needs a controller and an actuator with compiled twins")
 
@@ -311,7 +313,8 @@ def simulate_guided(
         forces = np.zeros((n, nf))
         sig = np.zeros((n, nsig))
         g = np.zeros((n, len(GUIDANCE_SIGNALS)))
-        ref_at = controller.reference_offset(cspec) + tk.POS
+        assert cspec is not None and aspec is not None
+        ref_at = ctrl.reference_offset(cspec) + tk.POS
         gkind = G_LOS if isinstance(guidance, LOSGuidance) else G_WAYPOINT
         if isinstance(guidance, LOSGuidance) and guidance.path is None:
             guidance.set_start(x0[:3])

@@ -38,14 +38,15 @@ def _per_call_in_loop(ap: np.ndarray, constrained: bool, taus: np.ndarray) -> fl
 def allocation_figures() -> list[Figure]:
     """Allocation per call (compiled loop and from Python), scipy reference, mission wall time."""
     from auvkit.allocation import ThrustAllocator, constrained_allocation
+    from auvkit.allocation.actuator import pack_allocator
     from auvkit.core.allocation_kernels import allocate
     from auvkit.model.loader import load_vehicle
 
     v = load_vehicle("bandara")
     a_free = ThrustAllocator(v, limits=False)
     a_lim = ThrustAllocator(v, limits=True)
-    ap_free = a_free.compiled_spec().params
-    ap_lim = a_lim.compiled_spec().params
+    ap_free = pack_allocator(a_free)
+    ap_lim = pack_allocator(a_lim)
     rng = np.random.default_rng(0)
     small = np.zeros((_LOOP_CALLS, 6))
     small[:, [0, 3, 4, 5]] = rng.uniform(-1, 1, (_LOOP_CALLS, 4)) * [40, 2, 2, 2]

@@ -206,15 +206,15 @@ def build_mission(cfg: MissionConfig) -> MissionSetup:
     provider = GuidanceProvider(guidance, cfg.dt)
     terms = RegressorTerms.for_vehicle(nominal, cfg.dofs)
     controller = AdaptiveTrackingController(
-        provider, terms, kd=cfg.kd, lam=cfg.lam, gamma=np.full(terms.n, cfg.gamma),
-        theta0=terms.values(nominal), regressor=cfg.regressor, lyapunov_mass=plant.mass_matrix(),
-        theta_true=terms.values(plant),
+        provider, terms, kd=cfg.kd, lam=cfg.lam, gamma=[cfg.gamma] * terms.n,
+        theta0=terms.values(nominal).tolist(), regressor=cfg.regressor, lyapunov_mass=plant.mass_matrix(),
+        theta_true=terms.values(plant).tolist(),
     )
     allocator = ThrustAllocator(
         nominal, cfg.dofs, limits=cfg.limits,
         failures=[ThrusterFailure(name, t) for name, t in cfg.failures],
     )
-    x0 = make_state(cfg.start, cfg.attitude)
+    x0 = make_state(list(cfg.start), list(cfg.attitude))
     return MissionSetup(nominal, plant, controller, guidance, allocator, x0)
 
 
@@ -250,7 +250,9 @@ def reach_times(res: Any, n_wp: int) -> list[float | None]:
     return out
 
 
-def settle_times(res: Any, switches: Sequence[float], dofs: Sequence[int], frac: float = 0.1) -> list[float]:
+def settle_times(
+    res: Any, switches: Sequence[float | None], dofs: Sequence[int], frac: float = 0.1
+) -> list[float]:
     """Per leg, the time after the switch (s) after which every wrench component stays settled.
 
     A component is settled once its distance from its value at the end of the leg stays below
@@ -349,7 +351,7 @@ def _figures(res: Any, los: Any, cfg: MissionConfig, out_dir: Path, free: Any = 
     ax1 = fig.add_subplot(1, 3, 1)
     ax2 = fig.add_subplot(1, 3, 2)
     ax3 = fig.add_subplot(1, 3, 3, projection="3d")
-    for ax, (i, j), lab in ((ax1, (0, 1), ("x (m)", "y (m)")), (ax2, (0, 2), ("x (m)", "z (m, down)"))):
+    for ax, (i, j), labels in ((ax1, (0, 1), ("x (m)", "y (m)")), (ax2, (0, 2), ("x (m)", "z (m, down)"))):
         ax.plot(p[:, i], p[:, j], label="waypoint guidance (eqs. 45-50)")
         if pl is not None:
             ax.plot(pl[:, i], pl[:, j], "--", label="LOS guidance")
@@ -357,8 +359,8 @@ def _figures(res: Any, los: Any, cfg: MissionConfig, out_dir: Path, free: Any = 
         ax.plot(start[i], start[j], "g^", ms=8, label="A (start)")
         for k, w in enumerate(wp):
             ax.annotate(str(k + 1), (w[i], w[j]), textcoords="offset points", xytext=(4, 4))
-        ax.set_xlabel(lab[0])
-        ax.set_ylabel(lab[1])
+        ax.set_xlabel(labels[0])
+        ax.set_ylabel(labels[1])
         ax.grid(True, alpha=0.3)
     ax2.invert_yaxis()
     ax1.set_title("(a) xy plane")
