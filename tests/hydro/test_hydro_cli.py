@@ -104,3 +104,17 @@ def test_mesh_export(tmp_path):
     assert r.exit_code == 0, r.output
     assert trimesh.load(out).is_watertight
     assert run("mesh", str(tmp_path / "auv.xyz")).exit_code == 2
+
+
+def test_invalid_result_leaves_vehicle_file_untouched(tmp_path):
+    from auvkit.model.loader import save_vehicle_config
+
+    dest = save_vehicle_config(load_vehicle_config("bandara"), tmp_path / "v.toml")
+    before = dest.read_bytes()
+    csv = tmp_path / "neg.csv"
+    csv.write_text("velocity,sway\n0.1,0.07\n0.2,0.34\n0.3,0.81\n0.4,1.48\n")  # 10 v^2 - 0.3 v
+    r = run("fit-damping", str(csv), "--write", str(dest))
+    assert r.exit_code == 2
+    assert "not dissipative" in r.output  # the warning, then the schema's refusal
+    assert dest.read_bytes() == before
+    assert not list(tmp_path.glob(".*.tmp"))

@@ -95,6 +95,8 @@ def fit_damping_cmd(
                 raise ConfigError(f"{p}: {', '.join(dup)} already given by an earlier CSV")
             fits.update(got)
             groups.append((p, got))
+    for w in caught:
+        err_console.print(f"[yellow]warning:[/] {w.message}", highlight=False, soft_wrap=True)
     outputs = []
     if plot is not None:
         from auvkit.hydro.plots import plot_damping_fit, plot_fit_panels
@@ -143,8 +145,6 @@ def fit_damping_cmd(
             str(f.velocity.size),
         )
     console.print(t)
-    for w in caught:
-        err_console.print(f"[yellow]warning:[/] {w.message}", highlight=False, soft_wrap=True)
     for o in outputs:
         _written(Path(o))
 
