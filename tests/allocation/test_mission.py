@@ -95,3 +95,10 @@ def test_failures_experiment(tmp_path):
     assert out.results["f3 at 30 s"].ok
     assert all(c.holds for c in out.claims)
     assert set(out.figures) == {"failures_path", "failures_forces"}
+
+
+def test_unreached_set_point_is_named(cfg):
+    res = mission.run_mission(cfg.with_(t_final=20.0))
+    assert res.ok and not res.meta["mission_complete"]
+    assert res.meta["unreached"]["index"] == 1
+    assert res.message.startswith("set-point 2 (2.0, -5.0, 1.0) not reached by t = 20 s")

@@ -342,6 +342,16 @@ def simulate_guided(
         res.signals[name] = g[:, i].copy()
     res.meta["guidance"] = type(guidance).__name__
     res.meta["mission_complete"] = bool(guidance.state[S_DONE])
+    n_reached = int(guidance.state[S_REACHED])
+    if not res.meta["mission_complete"] and n_reached < len(guidance.waypoints) and len(res.t):
+        wp = guidance.waypoints[n_reached]
+        closest = float(np.min(np.linalg.norm(res.position - wp, axis=1)))
+        res.meta["unreached"] = {"index": n_reached, "waypoint": wp.tolist(), "closest_m": closest}
+        if res.ok:
+            res.message = (
+                f"set-point {n_reached + 1} {tuple(float(v) for v in wp)} not reached by t = {res.t[-1]:g} s "
+                f"(closest {closest:.2f} m, acceptance radius {guidance.gp[2]:g} m)"
+            )
     if hasattr(actuator, "allocate"):
         from auvkit.allocation.actuator import allocation_summary
 
