@@ -262,3 +262,49 @@ def test_shipped_circle_study_runs_quickly_when_shortened(tmp_path):
     assert res.stats["metrics"]["rms_position_error"]["p50"] < 0.05
     for p in res.figures.values():
         assert p.stat().st_size > 10_000
+
+
+FAILURES = {
+    "study": {"name": "failures", "runs": 12, "seed": 5, "chunk_runs": 6},
+    "simulation": {"t_final": 12.0, "dt": 0.02, "log_interval": 0.2},
+    "controller": {"type": "pd"},
+    "reference": {"type": "hold", "position": [0.5, 0.0, 0.3]},
+    "actuator": {"type": "allocation", "dofs": ["surge", "heave", "roll", "pitch", "yaw"]},
+    "uncertainty": {
+        "added_mass": 0.3,
+        "thruster_failure": {"probability": 0.6, "time": {"dist": "uniform", "low": 2.0, "high": 8.0}},
+    },
+    "metrics": {"settling_band": 0.3, "max_rms_error": 0.3, "window_start": 6.0},
+}
+
+
+def test_thruster_failures_through_the_allocator(tmp_path):
+    import copy
+
+    cfg = parse_study(copy.deepcopy(FAILURES))
+    res = run_study(cfg, tmp_path / "f", figures=False)
+    t = _table(tmp_path / "f")
+    failed = t[t["failed_thruster"] != ""]
+    assert 0 < len(failed) < 12
+    assert (
+        failed["failure_time"].between(2.0, 8.0).all()
+        and t.loc[t["failed_thruster"] == "", "failure_time"].isna().all()
+    )
+    # a surge thruster lost: surge and yaw uncontrollable, the run stops with a message naming them
+    lost = t[t["failed_thruster"].isin(["f1", "f2"])]
+    assert (lost["status"] == "uncontrollable").all()
+    assert lost["message"].str.contains("surge, yaw uncontrollable").all()
+    # a vertical thruster lost: the allocator reconfigures and the run goes on
+    vertical = t[t["failed_thruster"].isin(["f3", "f4", "f5", "f6"])]
+    assert len(vertical) and (vertical["status"] == "ok").all()
+    assert res.stats["uncontrollable"] == len(lost)
+    assert (t["peak_thruster_force"] <= 50.0 + 1e-9).all()
+
+
+def test_thruster_failure_needs_the_allocator():
+    import copy
+
+    data = copy.deepcopy(FAILURES)
+    data["actuator"] = {"type": "ideal"}
+    with pytest.raises(ConfigError, match="thruster_failure needs"):
+        parse_study(data)

@@ -79,6 +79,7 @@ def sweep_cmd(
     console.print(_stats_table(stats))
     console.print(
         f"{stats['runs']} runs ({outcome.computed_runs} computed now, {stats['diverged']} diverged, "
+        f"{stats['uncontrollable']} uncontrollable, "
         f"{stats['errors']} errors), success rate {100 * stats['success_rate']:.1f} %; "
         f"wrote {outcome.table}, {out / 'stats.json'}"
         + (f" and {len(outcome.figures)} figures in {out / 'figures'}" if outcome.figures else "")

@@ -22,6 +22,7 @@ from auvkit.errors import ConfigError
 from auvkit.model.config import format_validation_error
 
 __all__ = [
+    "ActuatorConfig",
     "AdaptiveConfig",
     "CircleConfig",
     "ControllerConfig",
@@ -34,6 +35,7 @@ __all__ = [
     "SimulationConfig",
     "StudyConfig",
     "StudyInfo",
+    "ThrusterFailureConfig",
     "UncertaintyConfig",
     "list_studies",
     "load_study",
@@ -259,6 +261,38 @@ class SensorNoise(_Strict):
     rate_deg: float = Field(default=0.0, ge=0)  # deg/s
 
 
+class ActuatorConfig(_Strict):
+    """``[actuator]``: how the commanded wrench reaches the plant.
+
+    ``ideal``: exactly. ``allocation``: allocated to the vehicle's thrusters over ``dofs``
+    (minimum norm, eq. 59, within the force limits when ``limits``); the thrusters' full
+    wrench reaches the plant. Needed for thruster failures.
+    """
+
+    type: Literal["ideal", "allocation"] = "ideal"
+    dofs: list[_DOFS] = Field(default=["surge", "heave", "roll", "pitch", "yaw"], min_length=1, max_length=6)
+    limits: bool = True
+
+
+class ThrusterFailureConfig(_Strict):
+    """``thruster_failure``: a run may lose one thruster.
+
+    With ``probability`` a run loses one thruster (drawn uniformly from ``thrusters``, all by
+    default) at a time drawn from ``time`` (s); the allocator reconfigures at once.
+    """
+
+    probability: float = Field(ge=0, le=1)
+    time: Distribution = Distribution(dist="fixed", value=0.0)
+    thrusters: list[str] | None = None
+
+    @field_validator("time")
+    @classmethod
+    def _time(cls, v: Distribution) -> Distribution:
+        if v.bounds()[0] < 0:
+            raise ValueError("failure times must be >= 0 s")
+        return v
+
+
 class UncertaintyConfig(_Strict):
     """``[uncertainty]``: what varies from run to run.
 
@@ -267,7 +301,8 @@ class UncertaintyConfig(_Strict):
     the linear and quadratic coefficients alike. ``current_speed`` (m/s) and
     ``current_direction_deg`` (horizontal, from north towards east) give a constant NED
     current. ``initial_position`` (m) and ``initial_attitude_deg`` perturb the initial state
-    per axis. ``sensor_noise`` is held fixed over a study.
+    per axis. ``sensor_noise`` is held fixed over a study. ``thruster_failure`` needs
+    ``[actuator] type = "allocation"``.
     """
 
     added_mass: Distribution | None = None
@@ -279,6 +314,7 @@ class UncertaintyConfig(_Strict):
     initial_position: Distribution | None = None
     initial_attitude_deg: Distribution | None = None
     sensor_noise: SensorNoise = SensorNoise()
+    thruster_failure: ThrusterFailureConfig | None = None
 
     @field_validator("added_mass", "damping", "mass", mode="before")
     @classmethod
@@ -333,6 +369,7 @@ class StudyConfig(_Strict):
     controller: ControllerConfig = PDConfig()
     reference: ReferenceConfig = HoldConfig()
     initial: InitialConfig = InitialConfig()
+    actuator: ActuatorConfig = ActuatorConfig()
     uncertainty: UncertaintyConfig = UncertaintyConfig()
     metrics: MetricsConfig = MetricsConfig()
 
@@ -341,6 +378,8 @@ class StudyConfig(_Strict):
         ws = self.metrics.window_start
         if ws is not None and ws >= self.simulation.t_final:
             raise ValueError(f"metrics.window_start = {ws} s is not before simulation.t_final")
+        if self.uncertainty.thruster_failure is not None and self.actuator.type != "allocation":
+            raise ValueError("uncertainty.thruster_failure needs [actuator] type = 'allocation'")
         if self.controller.type == "pd" and self.reference.type != "hold":
             raise ValueError("controller.type = 'pd' holds a pose: it needs reference.type = 'hold'")
         return self

@@ -18,7 +18,7 @@ from auvkit.core import layout as L
 from auvkit.errors import ConfigError
 from auvkit.model.kinematics import euler_to_quat
 from auvkit.model.vehicle import Vehicle
-from auvkit.sim.blocks import Controller, IdealActuator
+from auvkit.sim.blocks import Actuator, Controller, IdealActuator
 from auvkit.sim.simulator import Bounds
 from auvkit.sim.state import make_state
 from auvkit.studies.batch import run_batch
@@ -204,6 +204,8 @@ class RunSample:
     position_offset: np.ndarray  # (3,) m
     attitude_offset_deg: np.ndarray  # (3,) deg
     key: np.uint64
+    failed_thruster: str = ""  # "" when no thruster fails
+    failure_time: float = math.nan  # s
 
     def columns(self) -> dict[str, float]:
         """The draws as flat table columns."""
@@ -219,11 +221,17 @@ class RunSample:
             out[f"offset_{a}"] = float(self.position_offset[i])
         for i, a in enumerate(("roll", "pitch", "yaw")):
             out[f"offset_{a}_deg"] = float(self.attitude_offset_deg[i])
+        out["failed_thruster"] = self.failed_thruster  # type: ignore[assignment]
+        out["failure_time"] = float(self.failure_time)
         return out
 
 
-def sample_run(cfg: StudyConfig, index: int) -> RunSample:
-    """The draws of run ``index``: a function of ``(cfg.study.seed, index)`` only."""
+def sample_run(cfg: StudyConfig, index: int, thruster_names: tuple[str, ...] = ()) -> RunSample:
+    """The draws of run ``index``: a function of ``(cfg.study.seed, index)`` only.
+
+    ``thruster_names`` are the vehicle's thrusters (the candidates of a thruster failure when
+    the study does not list them).
+    """
     ss = np.random.SeedSequence(cfg.study.seed, spawn_key=(int(index),))
     key = ss.generate_state(1, np.uint64)[0]
     rng = np.random.default_rng(ss)
@@ -236,6 +244,14 @@ def sample_run(cfg: StudyConfig, index: int) -> RunSample:
     direction = float(_draw(rng, u.current_direction_deg, 1, 0.0)[0])
     pos_off = _draw(rng, u.initial_position, 3, 0.0)
     att_off = _draw(rng, u.initial_attitude_deg, 3, 0.0)
+    # drawn last, so that adding a failure leaves the other draws of a run as they were
+    fail_u, fail_pick = rng.random(2)
+    fail_time = float(_draw(rng, u.thruster_failure.time if u.thruster_failure else None, 1, math.nan)[0])
+    failed, t_fail = "", math.nan
+    tf = u.thruster_failure
+    if tf is not None and fail_u < tf.probability:
+        names = tf.thrusters or list(thruster_names)
+        failed, t_fail = names[min(int(fail_pick * len(names)), len(names) - 1)], fail_time
     if speed < 0:
         raise ConfigError(f"run {index}: sampled a negative current speed {speed:.4g} m/s")
     a = math.radians(direction)
@@ -251,6 +267,8 @@ def sample_run(cfg: StudyConfig, index: int) -> RunSample:
         position_offset=pos_off,
         attitude_offset_deg=att_off,
         key=key,
+        failed_thruster=failed,
+        failure_time=t_fail,
     )
 
 
@@ -280,6 +298,17 @@ def _plant(setup: StudySetup, s: RunSample) -> np.ndarray:
     if np.min(np.linalg.eigvalsh(v.mass_matrix())) <= 0:
         raise ConfigError(f"run {s.index}: the sampled mass matrix is not positive definite")
     return v.params(current=s.current)
+
+
+def _actuator(setup: StudySetup, s: RunSample) -> Actuator:
+    """The run's actuator: ideal, or thrust allocation with the run's thruster failure."""
+    a = setup.cfg.actuator
+    if a.type == "ideal":
+        return IdealActuator()
+    from auvkit.allocation.actuator import ThrustAllocator, ThrusterFailure
+
+    failures = [ThrusterFailure(s.failed_thruster, s.failure_time)] if s.failed_thruster else []
+    return ThrustAllocator(setup.vehicle, tuple(a.dofs), limits=a.limits, failures=failures)
 
 
 def _noise(cfg: StudyConfig) -> np.ndarray:
@@ -317,6 +346,7 @@ _METRIC_NAMES = (
     "peak_torque",
     "mean_force",
     "t_end",
+    "peak_thruster_force",
 )
 
 
@@ -401,19 +431,28 @@ def run_chunk(
     ok_idx: list[int] = []
     z0s: list[np.ndarray] = []
     ps: list[np.ndarray] = []
+    aps: list[np.ndarray] = []
+    acts: list[Actuator] = []
     keys: list[np.uint64] = []
+    names = setup.vehicle.thrusters.names
     for i in range(start, stop):
         row = _empty_row(i)
         try:
-            s = sample_run(cfg, i)
+            s = sample_run(cfg, i, names)
             row.update(s.columns())
             z0 = _initial_state(setup, s)
             p = _plant(setup, s)
+            act = _actuator(setup, s)
+            aspec = act.compiled_spec()
+            if aspec is None:
+                raise ConfigError("the actuator has no compiled twin")
         except Exception as exc:  # a bad run is recorded, never lost
             row["message"] = f"{type(exc).__name__}: {exc}"
         else:
             z0s.append(z0)
             ps.append(p)
+            aps.append(aspec.params)
+            acts.append(act)
             keys.append(s.key)
             ok_idx.append(i - start)
         rows.append(row)
@@ -426,20 +465,24 @@ def run_chunk(
     pos = np.full((n, m, 3), np.nan, dtype=np.float32)
     if ok_idx:
         cs = setup.controller.compiled_spec()
-        act = IdealActuator()
-        aspec = act.compiled_spec()
-        assert cs is not None and aspec is not None
+        assert cs is not None
+        akind = acts[0].compiled_spec().kind  # type: ignore[union-attr]
+        n_forces = len(acts[0].force_names)
+        # per-run actuator vectors differ in length (one configuration per failure): pad with zeros
+        AP = np.zeros((len(aps), max(a.shape[0] for a in aps)))
+        for j, a in enumerate(aps):
+            AP[j, : a.shape[0]] = a
         noise = _noise(cfg)
         b = run_batch(
             np.array(z0s),
             np.array(ps),
             cs.kind,
             cs.params,
-            aspec.kind,
-            aspec.params,
+            akind,
+            AP,
             dt=sim.dt,
             n_steps=n_steps,
-            n_forces=len(act.force_names),
+            n_forces=n_forces,
             n_signals=len(setup.controller.signal_names),
             sampled=sim.sampled,
             max_speed=setup.bounds.max_speed,
@@ -460,12 +503,20 @@ def run_chunk(
                 t_bad = float(tj[-1])
                 row["status"] = "diverged"
                 row["message"] = _divergence_message(zj[-1], t_bad, setup.bounds)
+                loss = getattr(acts[j], "loss", None)
+                if loss is not None and t_bad >= loss[0]:
+                    row["status"] = "uncontrollable"
+                    row["message"] = (
+                        f"thruster {loss[1]} failed at t = {loss[0]:g} s: {', '.join(loss[2])} "
+                        f"uncontrollable (stopped at t = {t_bad:.6g} s)"
+                    )
                 nr = max(nr - 1, 1)
                 tj = tj[:nr]
                 zj = zj[:nr]
             else:
                 row["status"] = "ok"
             row.update(_metrics(setup, tj, zj, b.tau[j, :nr], finished))
+            row["peak_thruster_force"] = float(np.max(np.abs(b.forces[j, :nr]))) if n_forces else math.nan
             row["success"] = bool(
                 finished
                 and math.isfinite(row["settling_time"])

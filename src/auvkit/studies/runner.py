@@ -52,6 +52,7 @@ STAT_METRICS = {
     "settling_time": "s",
     "peak_force": "N",
     "peak_torque": "N m",
+    "peak_thruster_force": "N",
 }
 
 
@@ -369,6 +370,7 @@ def aggregate(cfg: StudyConfig, out_dir: str | Path) -> tuple[dict[str, Any], Pa
         "runs": n,
         "finished": int(ok.sum()),
         "diverged": int((df["status"] == "diverged").sum()),
+        "uncontrollable": int((df["status"] == "uncontrollable").sum()),
         "errors": int((df["status"] == "error").sum()),
         "success_rate": float(df["success"].astype(bool).mean()) if n else math.nan,
         "settled_rate": settled / n if n else math.nan,
