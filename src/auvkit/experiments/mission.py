@@ -251,15 +251,16 @@ def reach_times(res: Any, n_wp: int) -> list[float | None]:
 
 
 def settle_times(
-    res: Any, switches: Sequence[float | None], dofs: Sequence[int], frac: float = 0.1
+    res: Any, reached: Sequence[float | None], dofs: Sequence[int], frac: float = 0.1
 ) -> list[float]:
     """Per leg, the time after the switch (s) after which every wrench component stays settled.
 
+    Legs run from one set-point reached to the next (the hold after the last one is not a leg).
     A component is settled once its distance from its value at the end of the leg stays below
     ``frac`` of the largest such distance in the leg (a 10 % band).
     """
     t = res.t
-    edges = [float(t[0]), *[s for s in switches if s is not None], float(t[-1])]
+    edges = _legs(t, reached)
     out = []
     for a, b in zip(edges[:-1], edges[1:], strict=True):
         m = (t >= a) & (t < b)
@@ -277,6 +278,28 @@ def settle_times(
             ts = tt[above[-1]] - a if above.size else 0.0
             worst = max(worst, float(ts))
         out.append(worst)
+    return out
+
+
+def _legs(t: np.ndarray, reached: Sequence[float | None]) -> list[float]:
+    """Leg edges: the start, every set-point reached, and the end of the run if the last was not."""
+    edges = [float(t[0]), *[s for s in reached if s is not None]]
+    if len(edges) <= len(reached):
+        edges.append(float(t[-1]))
+    return edges
+
+
+def peak_delays(res: Any, reached: Sequence[float | None]) -> list[float]:
+    """Per leg, the latest time (s) after the leg starts at which one of the thrusters peaks."""
+    t = res.t
+    edges = _legs(t, reached)
+    out = []
+    for a, b in zip(edges[:-1], edges[1:], strict=True):
+        m = (t >= a) & (t < b)
+        if m.sum() < 3:
+            continue
+        f = np.abs(res.forces[m])
+        out.append(float(np.max(t[m][np.argmax(f, axis=0)]) - a))
     return out
 
 
@@ -314,7 +337,8 @@ def mission_metrics(res: Any, cfg: MissionConfig) -> dict[str, Any]:
         "peak_rpm": rpm,
         "thrust_effort_total_Ns": float(effort.sum()),
         "thrust_energy_N2s": float(np.sum(f * f) * dt),
-        "settle_time_after_switch_s": settle_times(res, rt[:-1], [0, 3, 4, 5]),
+        "settle_time_after_switch_s": settle_times(res, rt, [0, 3, 4, 5]),
+        "peak_delay_after_switch_s": peak_delays(res, rt),
         "roll_max_deg": float(np.degrees(np.max(np.abs(eul[:, 0])))),
         "roll_max_after_10s_deg": float(np.degrees(np.max(np.abs(eul[late, 0])))),
         "roll_rms_deg": float(np.degrees(np.sqrt(np.mean(eul[:, 0] ** 2)))),
@@ -508,6 +532,16 @@ def _claims(m: dict[str, Any], los_m: dict[str, Any] | None, cfg: MissionConfig)
             f"(K_D = {_gain(cfg, 'kd', 'roll')}, Lambda = {_gain(cfg, 'lam', 'roll')}) "
             "and the CB sits 2 cm above the CG (assumed)",
             m["roll_max_deg"], "deg",
+        )
+    )
+    pdl = m["peak_delay_after_switch_s"]
+    claims.append(
+        Claim(
+            NAME, "all thrusters peak at the beginning of each new set-point", "peaks just after each switch",
+            f"latest thruster peak {max(pdl):.2f} s after a leg starts (legs: "
+            f"{', '.join(f'{x:.2f}' for x in pdl)} s)", bool(max(pdl) <= 2.0),
+            "criterion: every thruster's largest |f| in each leg within 2 s of the switch",
+            max(pdl), "s",
         )
     )
     eff = m["thrust_effort_Ns"]
