@@ -308,3 +308,33 @@ def test_first_order_thruster_lag(vehicle):
     np.testing.assert_array_equal(f, f_same)
     with pytest.raises(ConfigError, match="time_constant"):
         ThrustAllocator(vehicle, lag=True)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(1, 5), st.integers(0, 10_000))
+def test_random_geometry_is_refused_or_full_rank(n, seed):
+    from auvkit.allocation.configuration import DOF_NAMES
+
+    rng = np.random.default_rng(seed)
+    dirs = rng.normal(size=(n, 3))
+    if seed % 3 == 0:
+        dirs[:, 1] = 0.0  # no sway component: sway must be refused
+    th = Thrusters(
+        names=tuple(f"t{i}" for i in range(n)),
+        positions=rng.uniform(-0.3, 0.3, (n, 3)),
+        directions=dirs,
+        max_forward=np.full(n, 10.0),
+        max_reverse=np.full(n, 10.0),
+        time_constants=np.zeros(n),
+    )
+    dofs = ["surge", "sway", "yaw"]
+    try:
+        cfg = configuration_matrix(th, dofs)
+    except ConfigError as exc:
+        assert any(d in str(exc) for d in DOF_NAMES)
+        if seed % 3 == 0:
+            assert "sway" in str(exc)
+        return
+    assert np.linalg.matrix_rank(cfg.matrix) == len(dofs)
+    f = minimum_norm_allocation(cfg.matrix, np.array([1.0, -0.5, 0.2]))
+    np.testing.assert_allclose(cfg.matrix @ f, [1.0, -0.5, 0.2], atol=1e-9)
