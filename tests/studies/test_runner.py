@@ -308,3 +308,40 @@ def test_thruster_failure_needs_the_allocator():
     data["actuator"] = {"type": "ideal"}
     with pytest.raises(ConfigError, match="thruster_failure needs"):
         parse_study(data)
+
+
+@pytest.mark.slow
+def test_dask_worker_processes_give_the_same_results(small_data, tmp_path):
+    """Two worker processes on loopback: the study, the vehicle and the results cross process borders."""
+    from distributed import LocalCluster
+
+    cfg = parse_study(small_data)
+    run_study(cfg, tmp_path / "local", figures=False)
+    with LocalCluster(
+        n_workers=2,
+        threads_per_worker=1,
+        processes=True,
+        dashboard_address=None,
+        protocol="tcp",
+        host="127.0.0.1",
+    ) as cluster:
+        res = run_study(cfg, tmp_path / "dask", scheduler=cluster.scheduler_address, figures=False)
+    assert res.computed_chunks == 3
+    pd.testing.assert_frame_equal(_table(tmp_path / "local")[METRICS], _table(tmp_path / "dask")[METRICS])
+
+
+@pytest.mark.slow
+def test_uncertainty_experiment_for_reproduce(tmp_path):
+    from auvkit.experiments.uncertainty import RUNS, run
+
+    seen = []
+    out = run(tmp_path, progress=lambda f, w: seen.append(f))
+    assert out.name == "uncertainty" and seen[-1] == 1.0
+    assert {r["controller"] for r in out.tables["uncertainty"]} == {
+        "adaptive (Table 6)",
+        "fixed model (no adaptation)",
+    }
+    assert out.tables["uncertainty"][0]["runs"] == RUNS
+    for p in out.figures.values():
+        assert p.suffix == ".png" and p.stat().st_size > 10_000 and tmp_path in p.parents
+    assert out.claims[0].holds is not None and out.claims[0].value == out.metrics["adaptive"]["success_rate"]
