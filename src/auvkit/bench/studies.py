@@ -42,7 +42,10 @@ def studies() -> list[Figure]:
     v = load_vehicle("bandara")
     bounds = Bounds.for_vehicle(v)
     pd = PoseHoldPD(
-        kp=[40, 40, 40, 8, 8, 8], kd=[60, 60, 60, 4, 4, 4], position=np.array([1.0, 1, 0.5]), vehicle=v
+        kp=np.array([40.0, 40, 40, 8, 8, 8]),
+        kd=np.array([60.0, 60, 60, 4, 4, 4]),
+        position=np.array([1.0, 1, 0.5]),
+        vehicle=v,
     )
     x0 = make_state([0, 0, 0], [0.0, 0.0, 0.3])
     rng = np.random.default_rng(0)
@@ -91,7 +94,7 @@ def studies() -> list[Figure]:
         return n_total / el
 
     cs = pd.compiled_spec()
-    cores = numba.config.NUMBA_NUM_THREADS
+    cores = int(numba.config.NUMBA_NUM_THREADS)  # type: ignore[attr-defined]
     figs.append(Figure("studies", "batch, PD, 1 thread", batch(cs.kind, cs.params, threads=1), "steps/s"))
     figs.append(
         Figure(

@@ -39,6 +39,14 @@ def _row(label: str, stats: dict[str, Any]) -> dict[str, Any]:
     }
 
 
+def _spread(d: Any) -> str:
+    """A relative-deviation distribution as text."""
+    if d is None:
+        return "nominal"
+    lo, hi = d.bounds()
+    return f"{lo:+.0%}..{hi:+.0%}"
+
+
 def _change(a: float, b: float) -> str:
     if not (math.isfinite(a) and math.isfinite(b)) or b == 0:
         return "not comparable"
@@ -128,9 +136,9 @@ def run(out_dir: Path, progress: Progress | None = None) -> ExperimentOutput:
         tables={"uncertainty": [_row("adaptive (Table 6)", sa), _row("fixed model (no adaptation)", sf)]},
         notes=[
             f"{RUNS} runs of the shipped study circle-uncertainty (seed {base.study.seed}): added mass "
-            f"{u.added_mass.low:+.0%}..{u.added_mass.high:+.0%} and damping {u.damping.low:+.0%}.."
-            f"{u.damping.high:+.0%} per DOF, current 0-0.2 m/s in any horizontal direction, start offsets "
-            "(5 cm, 2 deg), measurement noise; the controller starts from the nominal parameters.",
+            f"{_spread(u.added_mass)} and damping {_spread(u.damping)} per DOF, current 0-0.2 m/s in any "
+            "horizontal direction, start offsets (5 cm, 2 deg), measurement noise; the controller starts "
+            "from the nominal parameters.",
             "Runs start on the reference: the paper does not say where its runs start, and a start at rest "
             "demands forces of 1e3-1e6 N with Table 6's gains (issue 4).",
             "The attitude error includes roll, which the 5-DOF controller of Table 6 does not control.",

@@ -135,6 +135,7 @@ class TrackCircleEnv(gymnasium.Env):  # type: ignore[misc]
             self.f_pos = np.asarray(th.max_forward, dtype=float)
             self.f_neg = np.asarray(th.max_reverse, dtype=float)
             n_act = th.count
+        self.n_actions = n_act
         self.action_space = spaces.Box(-1.0, 1.0, shape=(n_act,), dtype=np.float32)
         vmax, wmax = self.bounds.max_speed, self.bounds.max_rate
         high = np.array(
@@ -212,7 +213,7 @@ class TrackCircleEnv(gymnasium.Env):  # type: ignore[misc]
 
         a = np.asarray(action, dtype=float)
         if a.shape != self.action_space.shape or not np.all(np.isfinite(a)):
-            raise ConfigError(f"action must be {self.action_space.shape[0]} finite numbers, got {action!r}")
+            raise ConfigError(f"action must be {self.n_actions} finite numbers, got {action!r}")
         tau = self.wrench(a)
         n_valid = run_closed_loop(
             self._x,

@@ -107,16 +107,18 @@ def _controller(cfg: StudyConfig, nominal: Vehicle, ref: HoldReference | Traject
     from auvkit.guidance import ConstantPose
 
     traj = (
-        ref.trajectory if isinstance(ref, TrajectoryReference) else ConstantPose(ref.position, ref.quaternion)
+        ref.trajectory
+        if isinstance(ref, TrajectoryReference)
+        else ConstantPose(tuple(ref.position.tolist()), tuple(ref.quaternion.tolist()))
     )
     terms = RegressorTerms.from_model(
         tuple(c.dofs), linear_damping=c.linear_damping, quadratic_damping=c.quadratic_damping
     )
-    gamma = c.gamma if isinstance(c.gamma, float | int) else np.asarray(c.gamma, dtype=float)
-    if not isinstance(gamma, float | int) and gamma.shape[0] != terms.n:
+    gamma: float | list[float] = float(c.gamma) if isinstance(c.gamma, float | int) else list(c.gamma)
+    if isinstance(gamma, list) and len(gamma) != terms.n:
         raise ConfigError(
             f"controller.gamma: needs one value or one per parameter ({terms.n}: {', '.join(terms.names)}), "
-            f"got {gamma.shape[0]}"
+            f"got {len(gamma)}"
         )
     return AdaptiveTrackingController(
         traj,
@@ -124,7 +126,7 @@ def _controller(cfg: StudyConfig, nominal: Vehicle, ref: HoldReference | Traject
         kd=c.kd,
         lam=c.lam,
         gamma=gamma,
-        theta0=terms.values(nominal),
+        theta0=terms.values(nominal).tolist(),
         regressor=c.regressor,
         adapt=c.adapt,
         sigma=c.sigma,
