@@ -199,7 +199,7 @@ def test_cli_sweep_bad_input_exit_2_one_line(small_text, tmp_path):
     good = tmp_path / "good.toml"
     good.write_text(small_text)
     r = CliRunner().invoke(
-        app, ["sweep", str(good), "-o", str(out), "--scheduler", "tcp://127.0.0.1:1", "-q"]
+        app, ["sweep", str(good), "-o", str(out), "--scheduler", "tcp://127.0.0.1:1", "--timeout", "1", "-q"]
     )
     assert r.exit_code == 2 and "cannot connect" in r.output
 

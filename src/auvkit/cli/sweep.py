@@ -25,6 +25,7 @@ def sweep_cmd(
     out: Path = typer.Option(None, "--out", "-o", help="study folder (default: ./<study name>)"),
     scheduler: str = typer.Option(None, "--scheduler", help="dask.distributed scheduler, tcp://HOST:PORT"),
     workers: int = typer.Option(None, "--workers", "-j", help="local threads (default: all cores)"),
+    timeout: float = typer.Option(10.0, "--timeout", help="seconds to wait for the --scheduler"),
     runs: int = typer.Option(None, "--runs", help="override the study's number of runs"),
     retry_failed: bool = typer.Option(False, "--retry-failed", help="rerun chunks that failed as a whole"),
     overwrite: bool = typer.Option(False, "--overwrite", help="replace a different study's results in --out"),
@@ -69,6 +70,7 @@ def sweep_cmd(
             scheduler=scheduler,
             progress=progress,
             retry_failed=retry_failed,
+            connect_timeout=timeout,
             overwrite=overwrite,
             figures=not no_figures,
         )

@@ -211,6 +211,7 @@ def run_study(
     overwrite: bool = False,
     figures: bool = True,
     vehicle: Vehicle | None = None,
+    connect_timeout: float = 10.0,
 ) -> StudyOutcome:
     """Run (or resume) the study ``cfg`` into ``out_dir``.
 
@@ -237,6 +238,8 @@ def run_study(
         Draw the figures when the study is complete.
     vehicle : Vehicle, optional
         The nominal vehicle (by default loaded from ``cfg.vehicle.file``).
+    connect_timeout : float
+        Seconds to wait for the ``scheduler``.
     """
     from auvkit.studies.montecarlo import prepare
 
@@ -264,7 +267,9 @@ def run_study(
     computed = 0
     if plan:
         if scheduler is not None or client is not None:
-            computed = _run_dask(cfg, plan, chunk_dir, scheduler, client, vehicle, progress, done, total)
+            computed = _run_dask(
+                cfg, plan, chunk_dir, scheduler, client, vehicle, progress, done, total, connect_timeout
+            )
         else:
             with _numba_threads(workers):
                 for a, b in plan:
@@ -285,13 +290,13 @@ def run_study(
     return StudyOutcome(out_dir, total, computed, len(plan), stats, table, figs)
 
 
-def _run_dask(cfg, plan, chunk_dir, scheduler, client, vehicle, progress, done, total) -> int:  # type: ignore[no-untyped-def]
+def _run_dask(cfg, plan, chunk_dir, scheduler, client, vehicle, progress, done, total, timeout) -> int:  # type: ignore[no-untyped-def]
     from distributed import Client, as_completed
 
     own = None
     if client is None:
         try:
-            own = Client(scheduler, timeout="10s")
+            own = Client(scheduler, timeout=f"{float(timeout)}s")
         except (OSError, TimeoutError, ValueError) as exc:
             raise ConfigError(f"--scheduler {scheduler}: cannot connect ({exc})") from None
         client = own
