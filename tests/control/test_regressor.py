@@ -16,8 +16,11 @@ from auvkit.model.kinematics import quat_to_rot
 def test_phi_theta_is_the_model_for_a_general_vehicle(bandara, rng):
     veh = offset_vehicle(bandara, rng)
     # full damping matrices too: every entry is a parameter
-    veh = dataclasses.replace(veh, linear_damping=np.diag(rng.uniform(0.1, 2.0, 6)),
-                              quadratic_damping=np.diag(rng.uniform(0.1, 50.0, 6)))
+    veh = dataclasses.replace(
+        veh,
+        linear_damping=np.diag(rng.uniform(0.1, 2.0, 6)),
+        quadratic_damping=np.diag(rng.uniform(0.1, 50.0, 6)),
+    )
     terms = RegressorTerms.for_vehicle(veh)
     assert terms.n == 6 * 3 + 15 + 4
     theta = terms.values(veh)
@@ -27,8 +30,12 @@ def test_phi_theta_is_the_model_for_a_general_vehicle(bandara, rng):
         q /= np.linalg.norm(q)
         k = quat_to_rot(q)[2, :]
         Phi = terms.matrix(a, v, b, k)
-        expect = (veh.mass_matrix() @ a + veh.coriolis(v) @ b + veh.damping(v) @ b
-                  + veh.restoring(np.concatenate([np.zeros(3), q])))
+        expect = (
+            veh.mass_matrix() @ a
+            + veh.coriolis(v) @ b
+            + veh.damping(v) @ b
+            + veh.restoring(np.concatenate([np.zeros(3), q]))
+        )
         np.testing.assert_allclose(Phi @ theta, expect, rtol=1e-12, atol=1e-12)
 
 
@@ -46,13 +53,15 @@ def test_desired_regressor_of_the_paper_is_eq_43():
     Phi = terms.matrix(nudd, nud, nud, np.array([0.0, 0.0, 1.0]))
     ud, vd, wd, _, qd, rd = nud
     a = nudd
-    eq43 = np.array([
-        [a[0], abs(ud) * ud, 0, 0, 0, 0, 0, 0, 0, 0],
-        [0, 0, a[1], abs(vd) * vd, 0, 0, 0, 0, 0, 0],
-        [0, 0, 0, 0, a[2], abs(wd) * wd, 0, 0, 0, 0],
-        [0, 0, 0, 0, 0, 0, a[4], abs(qd) * qd, 0, 0],
-        [0, 0, 0, 0, 0, 0, 0, 0, a[5], abs(rd) * rd],
-    ])
+    eq43 = np.array(
+        [
+            [a[0], abs(ud) * ud, 0, 0, 0, 0, 0, 0, 0, 0],
+            [0, 0, a[1], abs(vd) * vd, 0, 0, 0, 0, 0, 0],
+            [0, 0, 0, 0, a[2], abs(wd) * wd, 0, 0, 0, 0],
+            [0, 0, 0, 0, 0, 0, a[4], abs(qd) * qd, 0, 0],
+            [0, 0, 0, 0, 0, 0, 0, 0, a[5], abs(rd) * rd],
+        ]
+    )
     np.testing.assert_allclose(Phi, eq43, atol=1e-15)
 
 

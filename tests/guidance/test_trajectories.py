@@ -40,8 +40,9 @@ def test_circle_is_eq_44():
         r = tr.at(t)
         expect = [5 * np.sin(0.02 * t), 5 * np.cos(0.02 * t), 0.5 * np.sin(0.02 * t)]
         np.testing.assert_allclose(r.position, expect, atol=1e-14)
-        np.testing.assert_allclose(r.velocity, [0.1 * np.cos(0.02 * t), -0.1 * np.sin(0.02 * t),
-                                                0.01 * np.cos(0.02 * t)], atol=1e-14)
+        np.testing.assert_allclose(
+            r.velocity, [0.1 * np.cos(0.02 * t), -0.1 * np.sin(0.02 * t), 0.01 * np.cos(0.02 * t)], atol=1e-14
+        )
         np.testing.assert_allclose(r.euler, [0.0, np.pi / 4, np.pi / 6], atol=1e-14)
         np.testing.assert_allclose(r.angular_velocity, 0.0)
 
@@ -114,8 +115,12 @@ def test_setpoint_reference_is_settable_and_compiled():
 
 
 def test_analytic_trajectory_accepted_when_consistent():
-    tr = AnalyticTrajectory(lambda t: [np.sin(t), t**2, 0.0], lambda t: [np.cos(t), 2 * t, 0.0],
-                            lambda t: [-np.sin(t), 2.0, 0.0], check_span=(0.0, 10.0))
+    tr = AnalyticTrajectory(
+        lambda t: [np.sin(t), t**2, 0.0],
+        lambda t: [np.cos(t), 2 * t, 0.0],
+        lambda t: [-np.sin(t), 2.0, 0.0],
+        check_span=(0.0, 10.0),
+    )
     np.testing.assert_allclose(tr.at(1.0).acceleration, [-np.sin(1.0), 2.0, 0.0])
     assert tr.compiled_data() is None
 
@@ -123,14 +128,23 @@ def test_analytic_trajectory_accepted_when_consistent():
 def test_analytic_trajectory_without_continuous_second_derivative_is_refused():
     # p = t|t|/2 has p' = |t| and p'' = sign(t): C1, not C2 (the note under eq. 44)
     with pytest.raises(TrajectoryError, match="not C2 near t = "):
-        AnalyticTrajectory(lambda t: [0.5 * t * abs(t), 0, 0], lambda t: [abs(t), 0, 0],
-                           lambda t: [np.sign(t), 0, 0], check_span=(-1.0, 1.0), check_points=200)
+        AnalyticTrajectory(
+            lambda t: [0.5 * t * abs(t), 0, 0],
+            lambda t: [abs(t), 0, 0],
+            lambda t: [np.sign(t), 0, 0],
+            check_span=(-1.0, 1.0),
+            check_points=200,
+        )
 
 
 def test_analytic_trajectory_with_wrong_derivative_is_refused():
     with pytest.raises(TrajectoryError, match="position does not integrate"):
-        AnalyticTrajectory(lambda t: [np.sin(t), 0, 0], lambda t: [2 * np.cos(t), 0, 0],
-                           lambda t: [-2 * np.sin(t), 0, 0], check_span=(0.0, 5.0))
+        AnalyticTrajectory(
+            lambda t: [np.sin(t), 0, 0],
+            lambda t: [2 * np.cos(t), 0, 0],
+            lambda t: [-2 * np.sin(t), 0, 0],
+            check_span=(0.0, 5.0),
+        )
 
 
 @pytest.mark.parametrize(

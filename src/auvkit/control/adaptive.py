@@ -214,6 +214,10 @@ class AdaptiveTrackingController(Controller):
         The true theta used in the logged V2 (defaults to theta0).
     measurement_noise : MeasurementNoise, optional
         Noise added to the state the controller sees (the plant is not affected).
+    freeze_when_saturated : bool
+        Anti-windup: a DOF whose command is saturated does not drive the adaptation (its s_i
+        is left out of Phi^T s), so the estimates do not integrate errors the actuators
+        cannot act on.
     """
 
     signal_names = SIGNAL_NAMES
@@ -238,6 +242,7 @@ class AdaptiveTrackingController(Controller):
         lyapunov_mass: np.ndarray | None = None,
         theta_true: Sequence[float] | None = None,
         measurement_noise: MeasurementNoise | None = None,
+        freeze_when_saturated: bool = True,
     ) -> None:
         if not hasattr(reference, "reference"):
             raise ConfigError(f"reference must be a trajectory or provide reference(t, x), got {reference!r}")
@@ -283,6 +288,7 @@ class AdaptiveTrackingController(Controller):
         self.theta_true = self.theta0.copy() if theta_true is None else _per(theta_true, npar, "theta_true")
         self.n_states = npar if self.adapt else 0
         self.measurement_noise = measurement_noise
+        self.freeze_when_saturated = bool(freeze_when_saturated)
         self._noise = None if measurement_noise is None else measurement_noise.table()
         # full-DOF gain vectors (zero on uncontrolled DOFs)
         self._lam6 = np.zeros(6)
@@ -374,6 +380,10 @@ class AdaptiveTrackingController(Controller):
         )
         nu_r = nu_d - self._lam6 * y
         nu_r_dot = nu_d_dot - self._lam6 * dy
+        # uncontrolled DOFs follow the measurement (their couplings at the actual velocity)
+        unc = self._kd6 == 0.0
+        nu_r[unc] = nu[unc]
+        nu_r_dot[unc] = 0.0
         s = nu - nu_r
         return TrackingErrors(
             ref,
@@ -421,7 +431,11 @@ class AdaptiveTrackingController(Controller):
             rate = np.zeros(self.terms.n)
         else:
             Phi = self.regressor_matrix(t, x, e)
-            rate = -self.gamma * (Phi.T @ s + self.sigma * (xc - self.theta0))
+            s_e = s
+            if self.tau_max is not None and self.freeze_when_saturated:
+                u = Phi @ xc - self.kd * s
+                s_e = np.where(np.abs(u) > self.tau_max, 0.0, s)
+            rate = -self.gamma * (Phi.T @ s_e + self.sigma * (xc - self.theta0))
         if self.projection:
             stop = ((xc <= self.lower) & (rate < 0)) | ((xc >= self.upper) & (rate > 0))
             rate = np.where(stop, 0.0, rate)
@@ -481,7 +495,9 @@ class AdaptiveTrackingController(Controller):
         cp[ak.H_PROJ] = float(self.projection)
         cp[ak.H_DEADZONE] = self.dead_zone
         cp[ak.H_SIGMA] = self.sigma
-        cp[ak.H_SAT] = float(self.tau_max is not None)
+        cp[ak.H_SAT] = (
+            0.0 if self.tau_max is None else (2.0 if self.freeze_when_saturated and self.adapt else 1.0)
+        )
         cp[ak.H_REF] = ref_off
         cp[ak.H_WORK] = work
         cp[ak.H_NZ] = nz

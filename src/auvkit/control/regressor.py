@@ -173,13 +173,18 @@ class RegressorTerms:
     ) -> RegressorTerms:
         """Terms of the model structure over ``dofs``.
 
-        Ordered per DOF (mass, D_l, D_q), then the off-diagonal masses, then the restoring
-        terms (W - B, W r_G - B r_B).
+        Ordered per DOF (mass, D_l, D_q), then (with ``coriolis``) the masses of the other
+        DOFs, whose Coriolis terms reach the controlled rows, then the off-diagonal masses (over
+        those DOFs), then the restoring terms (W - B, W r_G - B r_B).
 
         With ``dofs = (0, 1, 2, 4, 5)``, ``linear_damping=False`` this is the paper's theta of
         eq. (43) and Table 6 (10 parameters: m_ii, d_ii per DOF).
         """
         d = parse_dofs(dofs)
+        # with Coriolis, the mass entries of uncontrolled DOFs reach the controlled rows through
+        # C(nu) (e.g. the Munk moment (X_u' - Y_v') u v in yaw needs the sway mass), so they are
+        # parameters too
+        mass_dofs = tuple(range(6)) if coriolis else d
         terms: list[Term] = []
         for i in d:
             if mass:
@@ -188,9 +193,11 @@ class RegressorTerms:
                 terms.append(Term("linear_damping", i, i))
             if quadratic_damping:
                 terms.append(Term("quadratic_damping", i, i))
+        if mass:
+            terms.extend(Term("mass", i, i, coriolis) for i in mass_dofs if i not in d)
         if mass and off_diagonal_mass:
-            for a, i in enumerate(d):
-                for j in d[a + 1 :]:
+            for a, i in enumerate(mass_dofs):
+                for j in mass_dofs[a + 1 :]:
                     terms.append(Term("mass", i, j, coriolis))
         if restoring:
             terms.append(Term("buoyancy"))
@@ -215,8 +222,10 @@ class RegressorTerms:
         d = parse_dofs(dofs)
         opt = vehicle.options
         M = vehicle.mass_matrix()
+        coriolis = opt.rigid_coriolis and opt.added_coriolis
         if off_diagonal_mass is None:
-            sub = M[np.ix_(d, d)]
+            md = list(range(6)) if coriolis else list(d)
+            sub = M[np.ix_(md, md)]
             off_diagonal_mass = bool(np.any(np.abs(sub - np.diag(np.diag(sub))) > 0))
         return cls.from_model(
             d,

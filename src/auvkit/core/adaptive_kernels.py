@@ -37,7 +37,6 @@ import math
 from numba import njit
 
 from auvkit.core import trajectory_kernels as tk
-from auvkit.core.kinematics import quat_error, quat_to_rot
 
 # header
 H_NDOF = 0
@@ -47,7 +46,7 @@ H_ADAPT = 3  # 1.0: theta_hat are controller states
 H_PROJ = 4  # 1.0: box projection
 H_DEADZONE = 5  # dead zone on |s| (no adaptation below it)
 H_SIGMA = 6  # sigma-modification gain (1/s... per unit of Gamma)
-H_SAT = 7  # 1.0: saturate |tau_i| <= TAUMAX_i
+H_SAT = 7  # 1.0: saturate |tau_i| <= TAUMAX_i; 2.0: also freeze the adaptation of saturated DOFs
 H_REF = 8  # offset of the trajectory data
 H_WORK = 9  # offset of the workspace
 H_NZ = 10  # length of z = [x, theta_hat]
@@ -97,8 +96,9 @@ W_TAU = 98  # Phi theta_hat - K_D s before saturation (6)
 W_T = 104  # time of the cached evaluation
 W_VALID = 105  # 1.0: the cache holds (W_T, W_Z)
 W_ZM = 106  # the measured plant state (13), when there is measurement noise
-W_Z = 119  # copy of z (NZ), then Phi^T s (NPAR)
-N_WORK_FIXED = 119
+W_SE = 119  # s as seen by the adaptation (6): s, with saturated DOFs zeroed when freezing
+W_Z = 125  # copy of z (NZ), then Phi^T s (NPAR)
+N_WORK_FIXED = 125
 
 # measurement-noise table at cp[H_NOISE]: n samples, sample time, start time, then n rows of
 # NOISE_W values: position (3, m), attitude (3, small rotation vector in body axes, rad), nu (6)
@@ -111,57 +111,106 @@ NOISE_W = 12
 N_SIGNALS = 8  # V, V1, V2, position_error, attitude_error, velocity_error, angular_velocity_error, s_norm
 
 
-@njit(cache=True)
-def _prepare(t, z, cp, w):  # pragma: no cover - compiled
+@njit(cache=True, inline="always")
+def _rot_to(cp, o, e0, e1, e2, e3):  # pragma: no cover - compiled
+    """R_b^n(q / |q|) row-major into cp[o:o+9], Fossen (2021) eq. (2.72) (as core.kinematics.quat_to_rot)."""
+    c = 2.0 / (e0 * e0 + e1 * e1 + e2 * e2 + e3 * e3)
+    cp[o] = 1.0 - c * (e2 * e2 + e3 * e3)
+    cp[o + 1] = c * (e1 * e2 - e3 * e0)
+    cp[o + 2] = c * (e1 * e3 + e2 * e0)
+    cp[o + 3] = c * (e1 * e2 + e3 * e0)
+    cp[o + 4] = 1.0 - c * (e1 * e1 + e3 * e3)
+    cp[o + 5] = c * (e2 * e3 - e1 * e0)
+    cp[o + 6] = c * (e1 * e3 - e2 * e0)
+    cp[o + 7] = c * (e2 * e3 + e1 * e0)
+    cp[o + 8] = 1.0 - c * (e1 * e1 + e2 * e2)
+
+
+@njit(cache=True, inline="always")
+def _prepare(t, z, zo, cp, w):  # pragma: no cover - compiled
     """Errors, nu_d, nu_r, nu_r', s (eqs. 19-21) into the workspace."""
-    R = cp[w + W_R : w + W_R + 9].reshape((3, 3))
-    quat_to_rot(z[3:7], R)
+    rr = w + W_R
+    _rot_to(cp, rr, z[zo + 3], z[zo + 4], z[zo + 5], z[zo + 6])
     ro = w + W_REF
     tk.traj_eval(cp, int(cp[H_REF]), t, cp, ro)
-    Rd = cp[w + W_RD : w + W_RD + 9].reshape((3, 3))
-    quat_to_rot(cp[ro + tk.O_Q : ro + tk.O_Q + 4], Rd)
-    quat_error(cp[ro + tk.O_Q : ro + tk.O_Q + 4], z[3:7], cp[w + W_QE : w + W_QE + 4])
-    w0 = z[10]
-    w1 = z[11]
-    w2 = z[12]
+    rd = w + W_RD
+    qd = ro + tk.O_Q
+    _rot_to(cp, rd, cp[qd], cp[qd + 1], cp[qd + 2], cp[qd + 3])
+    # q~ = conj(q_d) * q, scalar part >= 0 (eq. 19)
+    a0 = cp[qd]
+    a1 = -cp[qd + 1]
+    a2 = -cp[qd + 2]
+    a3 = -cp[qd + 3]
+    b0 = z[zo + 3]
+    b1 = z[zo + 4]
+    b2 = z[zo + 5]
+    b3 = z[zo + 6]
+    e0 = a0 * b0 - a1 * b1 - a2 * b2 - a3 * b3
+    e1 = a0 * b1 + a1 * b0 + a2 * b3 - a3 * b2
+    e2 = a0 * b2 - a1 * b3 + a2 * b0 + a3 * b1
+    e3 = a0 * b3 + a1 * b2 - a2 * b1 + a3 * b0
+    if e0 < 0.0:
+        e0 = -e0
+        e1 = -e1
+        e2 = -e2
+        e3 = -e3
+    cp[w + W_QE] = e0
+    cp[w + W_QE + 1] = e1
+    cp[w + W_QE + 2] = e2
+    cp[w + W_QE + 3] = e3
+    w0 = z[zo + 10]
+    w1 = z[zo + 11]
+    w2 = z[zo + 12]
     # desired body frame: nu_d = [R_d^T v_d; omega_d], nu_d' = [R_d^T a_d - omega_d x R_d^T v_d; omega_d']
     wd0 = cp[ro + tk.O_W]
     wd1 = cp[ro + tk.O_W + 1]
     wd2 = cp[ro + tk.O_W + 2]
-    vb = cp[w + W_DNU : w + W_DNU + 3]
+    vb = w + W_DNU
     for i in range(3):
-        vb[i] = Rd[0, i] * cp[ro + tk.O_V] + Rd[1, i] * cp[ro + tk.O_V + 1] + Rd[2, i] * cp[ro + tk.O_V + 2]
-        ab = Rd[0, i] * cp[ro + tk.O_A] + Rd[1, i] * cp[ro + tk.O_A + 1] + Rd[2, i] * cp[ro + tk.O_A + 2]
+        cp[vb + i] = (
+            cp[rd + 0 + i] * cp[ro + tk.O_V]
+            + cp[rd + 3 + i] * cp[ro + tk.O_V + 1]
+            + cp[rd + 6 + i] * cp[ro + tk.O_V + 2]
+        )
+        ab = (
+            cp[rd + 0 + i] * cp[ro + tk.O_A]
+            + cp[rd + 3 + i] * cp[ro + tk.O_A + 1]
+            + cp[rd + 6 + i] * cp[ro + tk.O_A + 2]
+        )
         cp[w + W_DNUD + i] = ab
         cp[w + W_DNU + 3 + i] = cp[ro + tk.O_W + i]
         cp[w + W_DNUD + 3 + i] = cp[ro + tk.O_WD + i]
-    cp[w + W_DNUD] -= wd1 * vb[2] - wd2 * vb[1]
-    cp[w + W_DNUD + 1] -= wd2 * vb[0] - wd0 * vb[2]
-    cp[w + W_DNUD + 2] -= wd0 * vb[1] - wd1 * vb[0]
+    cp[w + W_DNUD] -= wd1 * cp[vb + 2] - wd2 * cp[vb + 1]
+    cp[w + W_DNUD + 1] -= wd2 * cp[vb] - wd0 * cp[vb + 2]
+    cp[w + W_DNUD + 2] -= wd0 * cp[vb + 1] - wd1 * cp[vb]
     # actual body frame: v_d^b = R^T v_d; omega_d^b = R^T R_d omega_d
-    wn0 = Rd[0, 0] * wd0 + Rd[0, 1] * wd1 + Rd[0, 2] * wd2
-    wn1 = Rd[1, 0] * wd0 + Rd[1, 1] * wd1 + Rd[1, 2] * wd2
-    wn2 = Rd[2, 0] * wd0 + Rd[2, 1] * wd1 + Rd[2, 2] * wd2
+    wn0 = cp[rd + 0 + 0] * wd0 + cp[rd + 0 + 1] * wd1 + cp[rd + 0 + 2] * wd2
+    wn1 = cp[rd + 3 + 0] * wd0 + cp[rd + 3 + 1] * wd1 + cp[rd + 3 + 2] * wd2
+    wn2 = cp[rd + 6 + 0] * wd0 + cp[rd + 6 + 1] * wd1 + cp[rd + 6 + 2] * wd2
     dd0 = cp[ro + tk.O_WD]
     dd1 = cp[ro + tk.O_WD + 1]
     dd2 = cp[ro + tk.O_WD + 2]
-    an0 = Rd[0, 0] * dd0 + Rd[0, 1] * dd1 + Rd[0, 2] * dd2
-    an1 = Rd[1, 0] * dd0 + Rd[1, 1] * dd1 + Rd[1, 2] * dd2
-    an2 = Rd[2, 0] * dd0 + Rd[2, 1] * dd1 + Rd[2, 2] * dd2
+    an0 = cp[rd + 0 + 0] * dd0 + cp[rd + 0 + 1] * dd1 + cp[rd + 0 + 2] * dd2
+    an1 = cp[rd + 3 + 0] * dd0 + cp[rd + 3 + 1] * dd1 + cp[rd + 3 + 2] * dd2
+    an2 = cp[rd + 6 + 0] * dd0 + cp[rd + 6 + 1] * dd1 + cp[rd + 6 + 2] * dd2
     for i in range(3):
         cp[w + W_NUD + i] = (
-            R[0, i] * cp[ro + tk.O_V] + R[1, i] * cp[ro + tk.O_V + 1] + R[2, i] * cp[ro + tk.O_V + 2]
+            cp[rr + 0 + i] * cp[ro + tk.O_V]
+            + cp[rr + 3 + i] * cp[ro + tk.O_V + 1]
+            + cp[rr + 6 + i] * cp[ro + tk.O_V + 2]
         )
         cp[w + W_NUDD + i] = (
-            R[0, i] * cp[ro + tk.O_A] + R[1, i] * cp[ro + tk.O_A + 1] + R[2, i] * cp[ro + tk.O_A + 2]
+            cp[rr + 0 + i] * cp[ro + tk.O_A]
+            + cp[rr + 3 + i] * cp[ro + tk.O_A + 1]
+            + cp[rr + 6 + i] * cp[ro + tk.O_A + 2]
         )
-        cp[w + W_NUD + 3 + i] = R[0, i] * wn0 + R[1, i] * wn1 + R[2, i] * wn2
-        cp[w + W_NUDD + 3 + i] = R[0, i] * an0 + R[1, i] * an1 + R[2, i] * an2
+        cp[w + W_NUD + 3 + i] = cp[rr + 0 + i] * wn0 + cp[rr + 3 + i] * wn1 + cp[rr + 6 + i] * wn2
+        cp[w + W_NUDD + 3 + i] = cp[rr + 0 + i] * an0 + cp[rr + 3 + i] * an1 + cp[rr + 6 + i] * an2
         # position error in body axes
         cp[w + W_Y + i] = (
-            R[0, i] * (z[0] - cp[ro + tk.O_P])
-            + R[1, i] * (z[1] - cp[ro + tk.O_P + 1])
-            + R[2, i] * (z[2] - cp[ro + tk.O_P + 2])
+            cp[rr + 0 + i] * (z[zo + 0] - cp[ro + tk.O_P])
+            + cp[rr + 3 + i] * (z[zo + 1] - cp[ro + tk.O_P + 1])
+            + cp[rr + 6 + i] * (z[zo + 2] - cp[ro + tk.O_P + 2])
         )
         cp[w + W_Y + 3 + i] = cp[w + W_QE + 1 + i]
     # d/dt (R^T x) = R^T x' - omega x (R^T x), for both halves of nu_d
@@ -177,40 +226,44 @@ def _prepare(t, z, cp, w):  # pragma: no cover - compiled
     y0 = cp[w + W_Y]
     y1 = cp[w + W_Y + 1]
     y2 = cp[w + W_Y + 2]
-    et = cp[w + W_QE]
-    e1 = cp[w + W_QE + 1]
-    e2 = cp[w + W_QE + 2]
-    e3 = cp[w + W_QE + 3]
-    o0 = z[10] - cp[w + W_NUD + 3]
-    o1 = z[11] - cp[w + W_NUD + 4]
-    o2 = z[12] - cp[w + W_NUD + 5]
-    dy0 = z[7] - cp[w + W_NUD] - (w1 * y2 - w2 * y1)
-    dy1 = z[8] - cp[w + W_NUD + 1] - (w2 * y0 - w0 * y2)
-    dy2 = z[9] - cp[w + W_NUD + 2] - (w0 * y1 - w1 * y0)
+    et = e0
+    o0 = z[zo + 10] - cp[w + W_NUD + 3]
+    o1 = z[zo + 11] - cp[w + W_NUD + 4]
+    o2 = z[zo + 12] - cp[w + W_NUD + 5]
+    dy0 = z[zo + 7] - cp[w + W_NUD] - (w1 * y2 - w2 * y1)
+    dy1 = z[zo + 8] - cp[w + W_NUD + 1] - (w2 * y0 - w0 * y2)
+    dy2 = z[zo + 9] - cp[w + W_NUD + 2] - (w0 * y1 - w1 * y0)
     dy3 = 0.5 * (et * o0 + e2 * o2 - e3 * o1)
     dy4 = 0.5 * (et * o1 + e3 * o0 - e1 * o2)
     dy5 = 0.5 * (et * o2 + e1 * o1 - e2 * o0)
     for i in range(6):
         lam = cp[H_LAM + i]
         cp[w + W_NUR + i] = cp[w + W_NUD + i] - lam * cp[w + W_Y + i]
-        cp[w + W_S + i] = z[7 + i] - cp[w + W_NUR + i]
+        cp[w + W_S + i] = z[zo + 7 + i] - cp[w + W_NUR + i]
     cp[w + W_NURD] = cp[w + W_NUDD] - cp[H_LAM] * dy0
     cp[w + W_NURD + 1] = cp[w + W_NUDD + 1] - cp[H_LAM + 1] * dy1
     cp[w + W_NURD + 2] = cp[w + W_NUDD + 2] - cp[H_LAM + 2] * dy2
     cp[w + W_NURD + 3] = cp[w + W_NUDD + 3] - cp[H_LAM + 3] * dy3
     cp[w + W_NURD + 4] = cp[w + W_NUDD + 4] - cp[H_LAM + 4] * dy4
     cp[w + W_NURD + 5] = cp[w + W_NUDD + 5] - cp[H_LAM + 5] * dy5
+    # uncontrolled DOFs (K_D = 0) follow the measurement: nu_r,i = nu_i, nu_r,i' = 0, s_i = 0, so
+    # the regressor evaluates their Coriolis and damping couplings at the actual velocity
+    for i in range(6):
+        if cp[H_KD + i] == 0.0:
+            cp[w + W_NUR + i] = z[zo + 7 + i]
+            cp[w + W_NURD + i] = 0.0
+            cp[w + W_S + i] = 0.0
     if int(cp[H_MODE]) == REFERENCE:
-        cp[w + W_K] = R[2, 0]
-        cp[w + W_K + 1] = R[2, 1]
-        cp[w + W_K + 2] = R[2, 2]
+        cp[w + W_K] = cp[rr + 6 + 0]
+        cp[w + W_K + 1] = cp[rr + 6 + 1]
+        cp[w + W_K + 2] = cp[rr + 6 + 2]
     else:
-        cp[w + W_K] = Rd[2, 0]
-        cp[w + W_K + 1] = Rd[2, 1]
-        cp[w + W_K + 2] = Rd[2, 2]
+        cp[w + W_K] = cp[rd + 6 + 0]
+        cp[w + W_K + 1] = cp[rd + 6 + 1]
+        cp[w + W_K + 2] = cp[rd + 6 + 2]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _column(cp, w, tb, a_off, v_arr, v_off, b_off):  # pragma: no cover - compiled
     """Regressor column of the term at ``cp[tb:]`` into the workspace (W_COL)."""
     c = w + W_COL
@@ -297,7 +350,7 @@ def noise_index(t, n, dt_n, t0):  # pragma: no cover - compiled
     return k
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _measure(t, z, cp, w):  # pragma: no cover - compiled
     """The plant state as the controller measures it: x + noise, q * [1; delta/2] renormalised."""
     nb = int(cp[H_NOISE])
@@ -326,15 +379,57 @@ def _measure(t, z, cp, w):  # pragma: no cover - compiled
         cp[m + 7 + i] = z[7 + i] + cp[r + 6 + i]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
+def _terms(z, cp, w, npar, ndof, adapt, a_off, b_off, v_arr, v_off, phis, do_tau):  # pragma: no cover
+    """Accumulate Phi theta_hat into W_TAU (when ``do_tau``) and Phi^T s_e into ``phis``."""
+    for k in range(npar):
+        tb = H_TERMS + TW * k
+        th = z[13 + k] if adapt else cp[tb + T_THETA0]
+        kind = int(cp[tb + T_KIND])
+        i = int(cp[tb + T_I])
+        j = int(cp[tb + T_J])
+        # terms whose column has one non-zero row (diagonal damping, a diagonal mass without
+        # Coriolis) skip the full column; K_D > 0 marks the controlled DOFs
+        single = True
+        if kind == DLIN:
+            val = cp[b_off + j]
+        elif kind == DQUAD:
+            val = abs(v_arr[v_off + j]) * cp[b_off + j]
+        elif kind == MASS and i == j and cp[tb + T_COR] == 0.0:
+            val = cp[a_off + j]
+        else:
+            single = False
+            val = 0.0
+        if single:
+            if cp[H_KD + i] > 0.0:
+                if do_tau:
+                    cp[w + W_TAU + i] += val * th
+                cp[phis + k] = val * cp[w + W_SE + i]
+            else:
+                cp[phis + k] = 0.0
+            continue
+        _column(cp, w, tb, a_off, v_arr, v_off, b_off)
+        acc = 0.0
+        for d in range(ndof):
+            r = int(cp[H_DOFS + d])
+            col = cp[w + W_COL + r]
+            if do_tau:
+                cp[w + W_TAU + r] += col * th
+            acc += col * cp[w + W_SE + r]
+        cp[phis + k] = acc
+
+
+@njit(cache=True, inline="always")
 def _evaluate(t, z, cp, w):  # pragma: no cover - compiled
     """tau before saturation and Phi^T s into the workspace; remember (t, z)."""
     if cp[H_NOISE] != 0.0:
         _measure(t, z, cp, w)
-        meas = cp[w + W_ZM : w + W_ZM + 13]
+        meas = cp
+        mo = w + W_ZM
     else:
-        meas = z[:13]
-    _prepare(t, meas, cp, w)
+        meas = z
+        mo = 0
+    _prepare(t, meas, mo, cp, w)
     ndof = int(cp[H_NDOF])
     npar = int(cp[H_NPAR])
     nz = int(cp[H_NZ])
@@ -346,33 +441,34 @@ def _evaluate(t, z, cp, w):  # pragma: no cover - compiled
         a_off = w + W_NURD
         b_off = w + W_NUR
         v_arr = meas
-        v_off = 7
+        v_off = mo + 7
     else:
         a_off = w + W_DNUD
         b_off = w + W_DNU
         v_arr = cp
         v_off = w + W_DNU
-    for k in range(npar):
-        tb = H_TERMS + TW * k
-        _column(cp, w, tb, a_off, v_arr, v_off, b_off)
-        th = z[13 + k] if adapt else cp[tb + T_THETA0]
-        acc = 0.0
-        for d in range(ndof):
-            i = int(cp[H_DOFS + d])
-            col = cp[w + W_COL + i]
-            cp[w + W_TAU + i] += col * th
-            acc += col * cp[w + W_S + i]
-        cp[phis + k] = acc
+    for r in range(6):
+        cp[w + W_SE + r] = cp[w + W_S + r]
+    _terms(z, cp, w, npar, ndof, adapt, a_off, b_off, v_arr, v_off, phis, True)
     for d in range(ndof):
         i = int(cp[H_DOFS + d])
         cp[w + W_TAU + i] -= cp[H_KD + i] * cp[w + W_S + i]
+    if cp[H_SAT] == 2.0 and adapt:
+        frozen = False
+        for d in range(ndof):
+            i = int(cp[H_DOFS + d])
+            if abs(cp[w + W_TAU + i]) > cp[H_TAUMAX + i]:
+                cp[w + W_SE + i] = 0.0
+                frozen = True
+        if frozen:
+            _terms(z, cp, w, npar, ndof, adapt, a_off, b_off, v_arr, v_off, phis, False)
     cp[w + W_T] = t
     for j in range(nz):
         cp[w + W_Z + j] = z[j]
     cp[w + W_VALID] = 1.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _ensure(t, z, cp):  # pragma: no cover - compiled
     w = int(cp[H_WORK])
     if cp[w + W_VALID] == 1.0 and cp[w + W_T] == t:

@@ -202,3 +202,10 @@ def traj_eval(tp, off, t, out, o):  # pragma: no cover - compiled
     else:
         for i in range(N_OUT):
             out[o + i] = math.nan
+
+
+@njit(cache=True)
+def traj_eval_many(tp, off, ts, out):  # pragma: no cover - compiled
+    """:func:`traj_eval` at each time of ``ts`` into the rows of ``out`` (n, N_OUT)."""
+    for k in range(ts.shape[0]):
+        traj_eval(tp, off, ts[k], out[k], 0)

@@ -1,0 +1,572 @@
+"""Scenario files (TOML): vehicle, trajectory, controller, initial state, run settings, environment.
+
+A scenario is validated on load; a bad file raises :class:`~auvkit.errors.ConfigError` whose
+message is one line naming the file, the field and the problem. Angles in the file are in
+degrees (``*_deg`` keys) and are converted here, at the boundary; everything past
+:meth:`Scenario.build` is SI and radians. The format is documented in docs/scenario-file.md.
+
+Extending (issue 5): a new reference source is one more model in ``TrajectoryConfig`` (a
+``type`` value and a ``build()`` returning a :class:`~auvkit.guidance.ReferenceProvider`); an
+``[actuator]`` section is one more optional field on :class:`Scenario` whose ``build(vehicle)``
+returns an :class:`~auvkit.sim.Actuator`, passed on by :meth:`Scenario.build` (see
+``_build_actuator``).
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+
+from auvkit.errors import AuvkitError, ConfigError
+from auvkit.model.config import format_validation_error
+
+__all__ = [
+    "BuiltScenario",
+    "Scenario",
+    "list_scenarios",
+    "load_scenario",
+    "parse_scenario",
+    "run_scenario",
+]
+
+_DATA = "auvkit.sim.scenarios"
+
+Vec3 = Annotated[list[float], Field(min_length=3, max_length=3)]
+Vec4 = Annotated[list[float], Field(min_length=4, max_length=4)]
+Vec6 = Annotated[list[float], Field(min_length=6, max_length=6)]
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+
+def _attitude_q(euler_deg: list[float] | None, quaternion: list[float] | None) -> np.ndarray:
+    from auvkit.model.kinematics import euler_to_quat
+
+    if quaternion is not None:
+        q = np.asarray(quaternion, dtype=float)
+        n = np.linalg.norm(q)
+        if n < 1e-12:
+            raise ConfigError("quaternion has zero norm")
+        return q / n
+    e = np.radians(euler_deg if euler_deg is not None else [0.0, 0.0, 0.0])
+    return euler_to_quat(*e)
+
+
+class _OneAttitude(_Strict):
+    euler_deg: Vec3 | None = Field(None, description="ZYX Euler angles phi, theta, psi (deg)")
+    quaternion: Vec4 | None = Field(None, description="unit quaternion, scalar first")
+
+    @model_validator(mode="after")
+    def _one(self) -> _OneAttitude:
+        if self.euler_deg is not None and self.quaternion is not None:
+            raise ValueError("give euler_deg or quaternion, not both")
+        if self.quaternion is not None and math.sqrt(sum(v * v for v in self.quaternion)) < 1e-12:
+            raise ValueError("quaternion has zero norm")
+        return self
+
+
+# ---- vehicle -------------------------------------------------------------------------------
+class PlantScale(_Strict):
+    """Multipliers of the vehicle file's parameters (model error studies)."""
+
+    mass: float = Field(1.0, gt=0, description="mass, inertia, W and B")
+    added_mass: float = Field(1.0, gt=0)
+    linear_damping: float = Field(1.0, ge=0)
+    quadratic_damping: float = Field(1.0, ge=0)
+
+
+class VehicleSection(_Strict):
+    """The plant: a vehicle file and the model terms to keep."""
+
+    name: str = Field("bandara", description="shipped vehicle name or a path (relative to the scenario)")
+    added_mass: Literal["file", "diagonal"] = "file"
+    rigid_coriolis: bool = True
+    added_coriolis: bool = True
+    restoring: bool = True
+    scale: PlantScale = PlantScale()
+
+    def build(self, base_dir: Path | None) -> Any:
+        """The :class:`~auvkit.model.Vehicle`."""
+        from auvkit.model.loader import list_vehicles, load_vehicle
+
+        name: str | Path = self.name
+        if self.name not in list_vehicles() and base_dir is not None and not Path(self.name).is_absolute():
+            name = base_dir / self.name
+        v = load_vehicle(
+            name,
+            rigid_coriolis=self.rigid_coriolis,
+            added_coriolis=self.added_coriolis,
+            restoring=self.restoring,
+        )
+        if self.added_mass == "diagonal":
+            import dataclasses
+
+            v = dataclasses.replace(v, added_mass=np.diag(np.diag(v.added_mass)))
+        s = self.scale
+        if (s.mass, s.added_mass, s.linear_damping, s.quadratic_damping) != (1.0, 1.0, 1.0, 1.0):
+            v = v.scaled(
+                mass=s.mass,
+                added_mass=s.added_mass,
+                linear_damping=s.linear_damping,
+                quadratic_damping=s.quadratic_damping,
+            )
+        return v
+
+
+# ---- trajectory ----------------------------------------------------------------------------
+class AttitudeSection(_OneAttitude):
+    """Attitude of the reference: constant, or rotating about a body axis."""
+
+    type: Literal["constant", "rotate"] = "constant"
+    axis: Vec3 = [0.0, 1.0, 0.0]
+    rate_deg_s: float = 0.0
+    amplitude_deg: float = 0.0
+    frequency: float = Field(0.0, description="rad/s")
+
+    def build(self) -> Any:
+        """An :class:`~auvkit.guidance.Attitude`."""
+        from auvkit.guidance import ConstantAttitude, RotatingAttitude
+
+        q = _attitude_q(self.euler_deg, self.quaternion)
+        if self.type == "constant":
+            return ConstantAttitude(q)
+        return RotatingAttitude(
+            q, self.axis, math.radians(self.rate_deg_s), math.radians(self.amplitude_deg), self.frequency
+        )
+
+
+class _Traj(_Strict):
+    attitude: AttitudeSection = AttitudeSection()
+
+
+class CircleTrajectory(_Traj):
+    """Eq. (44) generalised (:class:`~auvkit.guidance.Circle`)."""
+
+    type: Literal["circle"]
+    radius: float = Field(gt=0, description="m")
+    omega: float = Field(description="rad/s")
+    heave_amplitude: float = 0.0
+    center: Vec3 = [0.0, 0.0, 0.0]
+    phase_deg: float = 0.0
+
+    def build(self) -> Any:
+        """The trajectory."""
+        from auvkit.guidance import Circle
+
+        return Circle(
+            self.radius,
+            self.omega,
+            self.heave_amplitude,
+            self.center,
+            math.radians(self.phase_deg),
+            self.attitude.build(),
+        )
+
+
+class HarmonicTrajectory(_Traj):
+    """p_i = c_i + A_i sin(omega t + phi_i)."""
+
+    type: Literal["harmonic"]
+    center: Vec3 = [0.0, 0.0, 0.0]
+    amplitude: Vec3
+    phase_deg: Vec3 = [0.0, 0.0, 0.0]
+    omega: float
+
+    def build(self) -> Any:
+        """The trajectory."""
+        from auvkit.guidance import Harmonic
+
+        return Harmonic(
+            self.center, self.amplitude, np.radians(self.phase_deg), self.omega, self.attitude.build()
+        )
+
+
+class HelixTrajectory(_Traj):
+    """A helix about a vertical axis."""
+
+    type: Literal["helix"]
+    radius: float = Field(gt=0)
+    omega: float
+    climb_rate: float = Field(description="m/s, positive down")
+    center: Vec3 = [0.0, 0.0, 0.0]
+    phase_deg: float = 0.0
+
+    def build(self) -> Any:
+        """The trajectory."""
+        from auvkit.guidance import Helix
+
+        return Helix(
+            self.radius,
+            self.omega,
+            self.climb_rate,
+            self.center,
+            math.radians(self.phase_deg),
+            self.attitude.build(),
+        )
+
+
+class LineTrajectory(_Traj):
+    """p = start + velocity t."""
+
+    type: Literal["line"]
+    start: Vec3 = [0.0, 0.0, 0.0]
+    velocity: Vec3
+
+    def build(self) -> Any:
+        """The trajectory."""
+        from auvkit.guidance import StraightLine
+
+        return StraightLine(self.start, self.velocity, self.attitude.build())
+
+
+class ConstantTrajectory(_Traj):
+    """Hold a pose."""
+
+    type: Literal["constant"]
+    position: Vec3 = [0.0, 0.0, 0.0]
+
+    def build(self) -> Any:
+        """The trajectory."""
+        from auvkit.guidance import ConstantPose
+
+        return ConstantPose(self.position, self.attitude.build())
+
+
+class WaypointsTrajectory(_Traj):
+    """Waypoints at given times through a natural cubic spline (C2)."""
+
+    type: Literal["waypoints"]
+    times: list[float] = Field(min_length=2)
+    points: list[Vec3] = Field(min_length=2)
+    interpolation: str = "spline"
+
+    @field_validator("interpolation")
+    @classmethod
+    def _c2(cls, v: str) -> str:
+        if v != "spline":
+            raise ValueError(
+                f"{v!r} is not C2; only 'spline' is accepted: the controller needs a continuous second "
+                "derivative of the reference (paper, note under eq. 44)"
+            )
+        return v
+
+    def build(self) -> Any:
+        """The trajectory."""
+        from auvkit.guidance import WaypointSpline
+
+        return WaypointSpline(self.times, self.points, self.attitude.build())
+
+
+TrajectoryConfig = Annotated[
+    CircleTrajectory
+    | HarmonicTrajectory
+    | HelixTrajectory
+    | LineTrajectory
+    | ConstantTrajectory
+    | WaypointsTrajectory,
+    Field(discriminator="type"),
+]
+
+
+# ---- controller ----------------------------------------------------------------------------
+class TermsSection(_Strict):
+    """The unknown parameters (the regressor's structure); omitted: the nominal model's structure."""
+
+    mass: bool = True
+    off_diagonal_mass: bool = False
+    coriolis: bool = False
+    linear_damping: bool = True
+    quadratic_damping: bool = True
+    restoring: bool = False
+
+
+class NoiseSection(_Strict):
+    """Measurement noise the controller sees (standard deviations)."""
+
+    position: float = Field(0.0, ge=0, description="m")
+    attitude_deg: float = Field(0.0, ge=0)
+    velocity: float = Field(0.0, ge=0, description="m/s")
+    rate_deg_s: float = Field(0.0, ge=0)
+    sample_time: float = Field(0.1, gt=0, description="s")
+    seed: int = 0
+
+
+class ControllerSection(_Strict):
+    """The tracking controller and its gains (per controlled DOF; gamma per parameter)."""
+
+    type: Literal["adaptive", "fixed_model"] = "adaptive"
+    dofs: list[str | int] = ["surge", "sway", "heave", "roll", "pitch", "yaw"]
+    regressor: Literal["reference", "desired"] = "reference"
+    kd: list[float]
+    lam: list[float]
+    gamma: list[float] | float = 0.0
+    terms: TermsSection | None = None
+    nominal: VehicleSection | None = Field(
+        None, description="the controller's model; default the plant's file"
+    )
+    theta0_scale: float = Field(1.0, gt=0, description="theta_hat(0) = scale * nominal parameters")
+    theta0: list[float] | None = None
+    projection: bool = True
+    dead_zone: float = Field(0.0, ge=0)
+    sigma: float = Field(0.0, ge=0)
+    tau_max: list[float] | None = Field(None, description="N, N m per controlled DOF (actuator limits)")
+    noise: NoiseSection | None = None
+
+    @model_validator(mode="after")
+    def _lengths(self) -> ControllerSection:
+        from auvkit.control.regressor import parse_dofs
+
+        n = len(parse_dofs(self.dofs))
+        for name in ("kd", "lam", "tau_max"):
+            v = getattr(self, name)
+            if v is not None and len(v) != n:
+                raise ValueError(f"{name} needs {n} values (one per DOF in dofs), got {len(v)}")
+        if self.type == "adaptive" and isinstance(self.gamma, float) and self.gamma <= 0:
+            raise ValueError("gamma must be given (> 0) for an adaptive controller")
+        return self
+
+
+class InitialSection(_OneAttitude):
+    """Initial plant state (and where the controller starts)."""
+
+    on_trajectory: bool = Field(False, description="start exactly on the reference at t0")
+    position: Vec3 = [0.0, 0.0, 0.0]
+    velocity: Vec6 = [0.0] * 6
+
+
+class SimulationSection(_Strict):
+    """Run settings."""
+
+    duration: float = Field(gt=0, description="s")
+    dt: float = Field(0.01, gt=0, description="s, the RK4 step")
+    t0: float = 0.0
+    method: str = "rk4"
+    engine: Literal["auto", "compiled", "python"] = "auto"
+    sampled: bool = False
+    max_speed: float | None = Field(None, gt=0, description="divergence bound, m/s")
+    max_rate: float | None = Field(None, gt=0, description="divergence bound, rad/s")
+
+    @model_validator(mode="after")
+    def _steps(self) -> SimulationSection:
+        if self.dt > self.duration:
+            raise ValueError(f"dt = {self.dt} s is longer than the duration {self.duration} s")
+        return self
+
+
+class EnvironmentSection(_Strict):
+    """Constant ocean current (NED, m/s) and disturbance wrench (body, N and N m)."""
+
+    current: Vec3 = [0.0, 0.0, 0.0]
+    tau_e: Vec6 = [0.0] * 6
+
+
+class Scenario(_Strict):
+    """A whole scenario file."""
+
+    name: str = "scenario"
+    description: str = ""
+    vehicle: VehicleSection = VehicleSection()
+    trajectory: TrajectoryConfig
+    controller: ControllerSection
+    initial: InitialSection = InitialSection()
+    simulation: SimulationSection
+    environment: EnvironmentSection = EnvironmentSection()
+
+    def build(self, base_dir: Path | None = None, source: str = "<scenario>") -> BuiltScenario:
+        """The plant, reference, controller, initial state and simulate() arguments."""
+        try:
+            return self._build(base_dir)
+        except ConfigError as exc:
+            msg = str(exc)
+            raise ConfigError(msg if msg.startswith(source) else f"{source}: {msg}") from None
+
+    def _build(self, base_dir: Path | None) -> BuiltScenario:
+        from auvkit.control import (
+            AdaptiveTrackingController,
+            FixedModelController,
+            MeasurementNoise,
+            RegressorTerms,
+        )
+        from auvkit.sim.simulator import Bounds
+        from auvkit.sim.state import make_state
+
+        plant = self.vehicle.build(base_dir)
+        nominal_sec = self.controller.nominal
+        if nominal_sec is None:
+            nominal_sec = self.vehicle.model_copy(update={"scale": PlantScale()})
+        nominal = nominal_sec.build(base_dir)
+        reference = self.trajectory.build()
+        c = self.controller
+        if c.terms is None:
+            terms = RegressorTerms.for_vehicle(nominal, c.dofs)
+        else:
+            t = c.terms
+            terms = RegressorTerms.from_model(
+                c.dofs,
+                mass=t.mass,
+                off_diagonal_mass=t.off_diagonal_mass,
+                coriolis=t.coriolis,
+                linear_damping=t.linear_damping,
+                quadratic_damping=t.quadratic_damping,
+                restoring=t.restoring,
+            )
+        if c.theta0 is not None:
+            if len(c.theta0) != terms.n:
+                raise ConfigError(f"controller.theta0 needs {terms.n} values ({', '.join(terms.names)})")
+            theta0 = np.asarray(c.theta0, dtype=float)
+        else:
+            theta0 = c.theta0_scale * terms.values(nominal)
+        sim = self.simulation
+        noise = None
+        if c.noise is not None:
+            n = c.noise
+            noise = MeasurementNoise(
+                n.position,
+                math.radians(n.attitude_deg),
+                n.velocity,
+                math.radians(n.rate_deg_s),
+                n.sample_time,
+                sim.duration + sim.dt,
+                sim.t0,
+                n.seed,
+            )
+        common = {
+            "kd": c.kd,
+            "lam": c.lam,
+            "theta0": theta0,
+            "regressor": c.regressor,
+            "tau_max": c.tau_max,
+            "lyapunov_mass": plant.mass_matrix(),
+            "theta_true": terms.values(plant),
+            "measurement_noise": noise,
+        }
+        if c.type == "adaptive":
+            gamma = c.gamma if isinstance(c.gamma, list) else float(c.gamma)
+            if isinstance(gamma, list) and len(gamma) != terms.n:
+                raise ConfigError(
+                    f"controller.gamma needs {terms.n} values (one per parameter: "
+                    f"{', '.join(terms.names)}), got {len(gamma)}"
+                )
+            controller: Any = AdaptiveTrackingController(
+                reference,
+                terms,
+                gamma=gamma,
+                projection=c.projection,
+                dead_zone=c.dead_zone,
+                sigma=c.sigma,
+                **common,
+            )
+        else:
+            controller = FixedModelController(reference, terms, **common)
+        ini = self.initial
+        if ini.on_trajectory:
+            r = reference.reference(sim.t0, None)
+            x0 = make_state(r.position, r.quaternion, r.body_velocity)
+        else:
+            x0 = make_state(ini.position, _attitude_q(ini.euler_deg, ini.quaternion), ini.velocity)
+        default = Bounds.for_vehicle(plant)
+        bounds = Bounds(
+            max_speed=sim.max_speed or default.max_speed, max_rate=sim.max_rate or default.max_rate
+        )
+        env = self.environment
+        kwargs = {
+            "t_final": sim.t0 + sim.duration,
+            "dt": sim.dt,
+            "t0": sim.t0,
+            "x0": x0,
+            "method": sim.method,
+            "engine": sim.engine,
+            "sampled": sim.sampled,
+            "bounds": bounds,
+            "current": np.asarray(env.current, dtype=float) if any(env.current) else None,
+            "tau_e": np.asarray(env.tau_e, dtype=float) if any(env.tau_e) else None,
+            "actuator": self._build_actuator(plant),
+        }
+        return BuiltScenario(self, plant, nominal, reference, terms, controller, x0, kwargs)
+
+    def _build_actuator(self, plant: Any) -> Any:
+        """The actuator block (None: ideal). An ``[actuator]`` section plugs in here."""
+        return None
+
+
+@dataclass
+class BuiltScenario:
+    """The objects a scenario describes, ready for :func:`auvkit.sim.simulate`."""
+
+    scenario: Scenario
+    plant: Any
+    nominal: Any
+    reference: Any
+    terms: Any
+    controller: Any
+    x0: np.ndarray
+    simulate_kwargs: dict[str, Any] = field(default_factory=dict)
+
+    def run(self, **overrides: Any) -> Any:
+        """Simulate; ``overrides`` replace simulate() arguments (e.g. ``on_divergence="return"``)."""
+        from auvkit.sim.simulator import simulate
+
+        kwargs = {**self.simulate_kwargs, **overrides}
+        if kwargs.get("actuator") is None:
+            kwargs.pop("actuator", None)
+        return simulate(self.plant, self.controller, **kwargs)
+
+
+def list_scenarios() -> list[str]:
+    """Names of the scenarios shipped with auvkit."""
+    return sorted(p.name[:-5] for p in resources.files(_DATA).iterdir() if p.name.endswith(".toml"))
+
+
+def parse_scenario(data: dict[str, Any], source: str = "<scenario>") -> Scenario:
+    """Validate a scenario mapping; one-line :class:`ConfigError` on failure."""
+    try:
+        return Scenario.model_validate(data)
+    except ValidationError as exc:
+        raise ConfigError(format_validation_error(exc, source)) from None
+
+
+def load_scenario(name_or_path: str | Path) -> tuple[Scenario, Path | None, str]:
+    """(scenario, folder for relative paths, source label) of a shipped name or a file."""
+    text_name = str(name_or_path)
+    if text_name in list_scenarios():
+        text = resources.files(_DATA).joinpath(f"{text_name}.toml").read_text(encoding="utf-8")
+        source, base = f"{text_name}.toml", None
+    else:
+        path = Path(name_or_path)
+        if not path.exists():
+            raise ConfigError(
+                f"{text_name}: no such scenario file or shipped scenario "
+                f"(shipped: {', '.join(list_scenarios())})"
+            )
+        if path.is_dir():
+            raise ConfigError(f"{text_name}: is a directory, not a scenario file")
+        try:
+            text = path.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as exc:
+            raise ConfigError(f"{text_name}: cannot read: {exc}") from None
+        source, base = str(path), path.parent
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{source}: not valid TOML: {exc}") from None
+    return parse_scenario(data, source), base, source
+
+
+def run_scenario(name_or_path: str | Path, **overrides: Any) -> tuple[BuiltScenario, Any]:
+    """Load, build and simulate a scenario; returns (built scenario, result)."""
+    scen, base, source = load_scenario(name_or_path)
+    built = scen.build(base, source)
+    try:
+        return built, built.run(**overrides)
+    except AuvkitError as exc:
+        if isinstance(exc, ConfigError):
+            raise ConfigError(f"{source}: {exc}") from None
+        raise
