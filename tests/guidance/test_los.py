@@ -68,3 +68,11 @@ def test_start_defaults_to_the_first_position():
     np.testing.assert_allclose(g.path[0], [0.0, 3.0, 0.0])
     g.reset()
     assert g.path is None
+
+
+def test_final_waypoint_missed_along_the_track_turns_back():
+    g = LOSGuidance([[10.0, 0, 0]], start=[0, 0, 0], lookahead=2.0, acceptance_radius=0.5)
+    out = g.reference(_x([10.5, 0.6, 0.0]))  # past the end, 0.78 m away: home on it
+    assert not g.done
+    assert out[O_PSI] == pytest.approx(math.atan2(-0.6, -0.5))
+    assert out[O_UD] == 0.0  # it points away: turn first

@@ -52,6 +52,8 @@ def test_speed_saturates_and_slows_when_misaligned():
     assert g.reference(_x([0, 0, 0], (0, 0, math.radians(60))))[O_UD] == pytest.approx(0.2)
     # facing away: stop and turn (the printed eq. 46 would be singular at 90 deg)
     assert g.reference(_x([0, 0, 0], (0, 0, math.radians(120))))[O_UD] == 0.0
+    sharp = WaypointGuidance([[2.0, 0.0, 0.0]], k=0.2, align_power=2.0)
+    assert sharp.reference(_x([0, 0, 0], (0, 0, math.radians(60))))[O_UD] == pytest.approx(0.1)
     paper = WaypointGuidance([[2.0, 0.0, 0.0]], k=0.2, speed_law="paper")
     assert paper.reference(_x([0, 0, 0], (0, 0, math.radians(60))))[O_UD] == pytest.approx(0.6)
     assert paper.reference(_x([0, 0, 0], (0, 0, math.radians(90))))[O_UD] == pytest.approx(0.6)

@@ -303,6 +303,18 @@ def peak_delays(res: Any, reached: Sequence[float | None]) -> list[float]:
     return out
 
 
+def yaw_swept(res: Any, reached: Sequence[float | None]) -> list[float]:
+    """Per leg, the total heading change (deg): well over 360 deg means the vehicle circled."""
+    t = res.t
+    yaw = np.unwrap(res.euler[:, 2])
+    edges = _legs(t, reached)
+    out = []
+    for a, b in zip(edges[:-1], edges[1:], strict=True):
+        m = (t >= a) & (t <= b)
+        out.append(float(np.degrees(np.sum(np.abs(np.diff(yaw[m]))))) if m.sum() > 1 else 0.0)
+    return out
+
+
 def mission_metrics(res: Any, cfg: MissionConfig) -> dict[str, Any]:
     """The numbers issue 5 names: reach times, path length, peak forces, effort, settling, roll."""
     n_wp = len(cfg.waypoints)
@@ -339,6 +351,7 @@ def mission_metrics(res: Any, cfg: MissionConfig) -> dict[str, Any]:
         "thrust_energy_N2s": float(np.sum(f * f) * dt),
         "settle_time_after_switch_s": settle_times(res, rt, [0, 3, 4, 5]),
         "peak_delay_after_switch_s": peak_delays(res, rt),
+        "yaw_swept_per_leg_deg": yaw_swept(res, rt),
         "roll_max_deg": float(np.degrees(np.max(np.abs(eul[:, 0])))),
         "roll_max_after_10s_deg": float(np.degrees(np.max(np.abs(eul[late, 0])))),
         "roll_rms_deg": float(np.degrees(np.sqrt(np.mean(eul[:, 0] ** 2)))),
@@ -534,6 +547,16 @@ def _claims(m: dict[str, Any], los_m: dict[str, Any] | None, cfg: MissionConfig)
             m["roll_max_deg"], "deg",
         )
     )
+    sw = m["yaw_swept_per_leg_deg"]
+    claims.append(
+        Claim(
+            NAME, "no orbiting of a set-point (issue 5)", "not in the paper",
+            f"largest heading change in one leg {max(sw):.0f} deg", bool(max(sw) < 360.0),
+            "criterion: < 360 deg of turning per leg; the vehicle can neither sway nor heave, so it must "
+            "arrive slowly (u_d = k|e|) inside the acceptance radius",
+            max(sw), "deg",
+        )
+    )
     pdl = m["peak_delay_after_switch_s"]
     claims.append(
         Claim(
@@ -617,6 +640,9 @@ def run(out_dir: Path, progress: Progress | None = None) -> ExperimentOutput:
     if progress:
         progress(0.55, "mission: unconstrained allocation (eq. 59)")
     free = run_mission(cfg.with_(limits=False))
+    orbit_cfg = cfg.with_(k=1.0, acceptance_radius=0.2)
+    orbit = run_mission(orbit_cfg)
+    orbit_m = mission_metrics(orbit, orbit_cfg)
     t6_lam = tuple(0.0 if d == "surge" else 20.0 for d in cfg.dofs)
     table6 = run_mission(cfg.with_(lam=t6_lam))
     t6_m = mission_metrics(table6, cfg)
@@ -635,6 +661,16 @@ def run(out_dir: Path, progress: Progress | None = None) -> ExperimentOutput:
             "same gains; the limited run loses "
             f"{m['allocation']['time_unattained_s']:.1f} s of unattained demand (surge given up first)",
             max(free_m["peak_force_N"].values()), "N",
+        )
+    )
+    o_reached = sum(x is not None for x in orbit_m["reach_times_s"])
+    claims.append(
+        Claim(
+            NAME, "the same mission with k = 1 1/s and a 0.2 m acceptance radius", "not in the paper",
+            f"{o_reached}/{len(cfg.waypoints)} set-points; it turns "
+            f"{max(orbit_m['yaw_swept_per_leg_deg']):.0f} deg without reaching the next one", None,
+            "arriving fast at a small sphere, the vehicle sideslips past and circles the set-point: why the "
+            "mission uses k = 0.2 1/s and 0.5 m", max(orbit_m["yaw_swept_per_leg_deg"]), "deg",
         )
     )
     t6_reached = sum(x is not None for x in t6_m["reach_times_s"])
@@ -661,9 +697,11 @@ def run(out_dir: Path, progress: Progress | None = None) -> ExperimentOutput:
     return ExperimentOutput(
         name=NAME,
         title="Waypoint mission with optimal thrust allocation (Sec. 5.3, Figs. 16-22)",
-        results={"waypoint": res, "los": los, "unconstrained": free, "table6_attitude_gain": table6},
+        results={"waypoint": res, "los": los, "unconstrained": free, "table6_attitude_gain": table6,
+                 "orbit": orbit},
         claims=claims,
         metrics={"waypoint": m, "los": los_m, "unconstrained": free_m, "table6_attitude_gain": t6_m,
+                 "orbit": orbit_m,
                  "gains": {"dofs": list(cfg.dofs), "kd": list(cfg.kd), "lam": list(cfg.lam),
                            "gamma": cfg.gamma, "k": cfg.k, "acceptance_radius_m": cfg.acceptance_radius,
                            "uncertainty": cfg.uncertainty}},

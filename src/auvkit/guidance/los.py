@@ -11,7 +11,10 @@ without the integral term) is
     theta_d = beta  + atan( e_z / Delta)
 
 with lookahead distance Delta (m). A segment ends when the vehicle comes within the
-acceptance radius of its end point or passes it along the track. The speed is the top speed
+acceptance radius of its end point or passes it along the track. Within one lookahead
+distance of the last waypoint (or past it along the track) the law homes on that point
+(pure pursuit, as the set-point guidance does), so a vehicle that misses the acceptance
+sphere turns back instead of following the extended line. The speed is the top speed
 times the alignment factor ``max(0, cos(theta_e) cos(psi_e))`` of the corrected eq. (46),
 and on the last segment ``k |e|`` saturated, so the vehicle stops at the final waypoint
 exactly as :class:`auvkit.guidance.waypoints.WaypointGuidance` does; at intermediate
@@ -102,6 +105,20 @@ def los_step(p, euler, wp, gp, gs, out):  # pragma: no cover - compiled
     d0 = wp[idx, 0] - wp[idx - 1, 0]
     d1 = wp[idx, 1] - wp[idx - 1, 1]
     d2 = wp[idx, 2] - wp[idx - 1, 2]
+    tm = gp[G_THETA_MAX]
+    if idx == m - 1:
+        seg = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+        along = ((p[0] - wp[idx - 1, 0]) * d0 + (p[1] - wp[idx - 1, 1]) * d1
+                 + (p[2] - wp[idx - 1, 2]) * d2) / max(seg, 1e-12)
+        if dist < gp[G_LOOKAHEAD] or along >= seg:
+            # final approach: home on the last waypoint (pure pursuit), as the set-point guidance
+            psi_d = math.atan2(r1, r0)
+            theta_d = min(max(math.atan2(-r2, math.sqrt(r0 * r0 + r1 * r1)), -tm), tm)
+            out[O_PSI] = psi_d
+            out[O_THETA] = theta_d
+            align = math.cos(theta_d - euler[1]) * math.cos(wrap_angle(psi_d - euler[2]))
+            out[O_UD] = min(gp[G_UMAX], gp[G_K] * dist) * max(0.0, align)
+            return
     alpha = math.atan2(d1, d0)
     beta = math.atan2(-d2, math.sqrt(d0 * d0 + d1 * d1))
     ca = math.cos(alpha)
@@ -116,7 +133,6 @@ def los_step(p, euler, wp, gp, gs, out):  # pragma: no cover - compiled
     delta = gp[G_LOOKAHEAD]
     psi_d = wrap_angle(alpha + math.atan(-e_y / delta))
     theta_d = beta + math.atan(e_z / delta)
-    tm = gp[G_THETA_MAX]
     theta_d = min(max(theta_d, -tm), tm)
     out[O_PSI] = psi_d
     out[O_THETA] = theta_d

@@ -3,7 +3,7 @@
 The vehicle at A steers its nose at set-point B and sets its surge speed from the distance:
 
     e = eta_1B - eta_1A                                              (45)
-    u_d = sat_{u_max}(k |e|) * max(0, cos(theta_e) cos(psi_e))       (46), corrected
+    u_d = sat_{u_max}(k |e|) * max(0, cos(theta_e) cos(psi_e))^p     (46), corrected (p = 1)
     phi_d = 0                                                        (47)
     theta_d = atan2(-e_3, sqrt(e_1^2 + e_2^2)), |theta_d| <= theta_max (48), corrected
     psi_d = atan2(e_2, e_1)                                          (49)
@@ -49,7 +49,8 @@ G_RADIUS = 2  # acceptance radius (m)
 G_THETA_MAX = 3  # pitch command limit (rad)
 G_LAW = 4  # 0: corrected (aligned) speed law, 1: the paper's division, saturated
 G_LOOKAHEAD = 5  # LOS lookahead distance (m) (LOS only)
-N_GP = 6
+G_ALIGN_POW = 6  # exponent p of the alignment factor max(0, cos theta_e cos psi_e)^p
+N_GP = 7
 
 # guidance state gs (a discrete state latched by the kernel)
 S_INDEX = 0  # active set-point
@@ -85,7 +86,7 @@ def speed_command(dist, theta_e, psi_e, gp):  # pragma: no cover - compiled
         else:
             u = gp[G_UMAX]
         return min(u, gp[G_UMAX])
-    return min(u, gp[G_UMAX]) * max(0.0, align)
+    return min(u, gp[G_UMAX]) * max(0.0, align) ** gp[G_ALIGN_POW]
 
 
 @njit(cache=True)
@@ -193,6 +194,9 @@ class WaypointGuidance(GuidanceReference):
         Largest pitch command (rad).
     speed_law : {"aligned", "paper"}
         The corrected eq. (46) or the printed one with saturation.
+    align_power : float
+        Exponent p of the alignment factor ``max(0, cos theta_e cos psi_e)^p`` (1: the corrected
+        eq. 46; larger values slow the vehicle more while it turns).
     """
 
     def __init__(
@@ -204,6 +208,7 @@ class WaypointGuidance(GuidanceReference):
         acceptance_radius: float = 0.5,
         theta_max: float = math.radians(45.0),
         speed_law: str = "aligned",
+        align_power: float = 1.0,
     ) -> None:
         if speed_law not in ("aligned", "paper"):
             raise ConfigError(f"speed_law must be 'aligned' or 'paper', got {speed_law!r}")
@@ -215,4 +220,5 @@ class WaypointGuidance(GuidanceReference):
         if theta_max >= math.pi / 2:
             raise ConfigError("guidance theta_max must be below pi/2 (Euler singularity)")
         gp[G_LAW] = 1.0 if speed_law == "paper" else 0.0
+        gp[G_ALIGN_POW] = _check_positive("align_power", align_power)
         super().__init__(waypoints, gp)
