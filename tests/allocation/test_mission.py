@@ -102,3 +102,29 @@ def test_unreached_set_point_is_named(cfg):
     assert res.ok and not res.meta["mission_complete"]
     assert res.meta["unreached"]["index"] == 1
     assert res.message.startswith("set-point 2 (2.0, -5.0, 1.0) not reached by t = 20 s")
+
+
+def test_shipped_scenario_runs_the_same_mission(cfg):
+    from auvkit.sim.scenario import run_scenario
+
+    built, res = run_scenario("mission")
+    assert res.meta["engine"] == "compiled" and res.meta["mission_complete"]
+    ref = mission.run_mission(cfg)
+    np.testing.assert_allclose(res.position, ref.position, atol=1e-12)
+    assert built.simulate_kwargs["actuator"].limits
+
+
+def test_scenario_with_los_and_a_failure(tmp_path):
+    import tomllib
+    from importlib import resources
+
+    from auvkit.sim.scenario import parse_scenario
+
+    d = tomllib.loads(resources.files("auvkit.sim.scenarios").joinpath("mission.toml").read_text())
+    d["trajectory"]["type"] = "los"
+    d["actuator"]["failures"] = [{"thruster": "f1", "time": 20.0}]
+    res = parse_scenario(d, "m.toml").build(None, "m.toml").run()
+    assert res.status == "uncontrollable" and "surge and yaw" in res.message
+    d["actuator"]["failures"] = [{"thruster": "f9", "time": 20.0}]
+    with pytest.raises(ConfigError, match="m.toml: unknown thruster 'f9'"):
+        parse_scenario(d, "m.toml").build(None, "m.toml")

@@ -265,13 +265,44 @@ class WaypointsTrajectory(_Traj):
         return WaypointSpline(self.times, self.points, self.attitude.build())
 
 
+class GuidanceTrajectory(_Strict):
+    """Waypoint guidance (paper eqs. 45-50, corrected) or line of sight through set-points.
+
+    Not a trajectory in time but a guidance block that reads the vehicle's position; the
+    scenario then runs in the guided loop (:func:`auvkit.allocation.guided.simulate_guided`).
+    """
+
+    type: Literal["waypoint_guidance", "los"]
+    waypoints: list[Vec3] = Field(min_length=1, description="m, NED, visited in order")
+    k: float = Field(0.2, gt=0, description="speed gain of eq. (46), 1/s")
+    max_speed: float = Field(0.6, gt=0, description="m/s")
+    acceptance_radius: float = Field(0.5, gt=0, description="m")
+    theta_max_deg: float = Field(45.0, gt=0, lt=90)
+    speed_law: Literal["aligned", "paper"] = "aligned"
+    lookahead: float = Field(2.0, gt=0, description="m, LOS only")
+
+    def build(self) -> Any:
+        """A :class:`~auvkit.allocation.guided.GuidanceProvider` (the LOS path starts at x0)."""
+        from auvkit.allocation.guided import GuidanceProvider
+        from auvkit.guidance import LOSGuidance, WaypointGuidance
+
+        common = {"k": self.k, "max_speed": self.max_speed, "acceptance_radius": self.acceptance_radius,
+                  "theta_max": math.radians(self.theta_max_deg)}
+        if self.type == "los":
+            g: Any = LOSGuidance(self.waypoints, None, lookahead=self.lookahead, **common)
+        else:
+            g = WaypointGuidance(self.waypoints, speed_law=self.speed_law, **common)
+        return GuidanceProvider(g, dt=0.01)
+
+
 TrajectoryConfig = Annotated[
     CircleTrajectory
     | HarmonicTrajectory
     | HelixTrajectory
     | LineTrajectory
     | ConstantTrajectory
-    | WaypointsTrajectory,
+    | WaypointsTrajectory
+    | GuidanceTrajectory,
     Field(discriminator="type"),
 ]
 
@@ -368,6 +399,33 @@ class EnvironmentSection(_Strict):
     tau_e: Vec6 = [0.0] * 6
 
 
+class FailureSpec(_Strict):
+    """A thruster that stops at a given time."""
+
+    thruster: str
+    time: float = Field(description="s")
+
+
+class ActuatorSection(_Strict):
+    """Thrusters and allocation (issue 5): tau_cmd -> thruster forces -> applied wrench."""
+
+    type: Literal["allocation", "ideal"] = "allocation"
+    dofs: list[str] = ["surge", "roll", "pitch", "yaw"]
+    limits: bool = Field(True, description="respect the vehicle file's force limits")
+    failures: list[FailureSpec] = []
+    priority: dict[str, float] | None = Field(None, description="DOF -> weight when not attainable")
+    max_rpm: float = Field(3000.0, gt=0, description="rev/min at the force limits (rpm report)")
+
+    def build(self, vehicle: Any) -> Any:
+        """A :class:`~auvkit.allocation.ThrustAllocator` (None for "ideal")."""
+        if self.type == "ideal":
+            return None
+        from auvkit.allocation import ThrustAllocator, ThrusterFailure
+
+        return ThrustAllocator(vehicle, self.dofs, limits=self.limits, priority=self.priority,
+                               failures=[ThrusterFailure(f.thruster, f.time) for f in self.failures])
+
+
 class Scenario(_Strict):
     """A whole scenario file."""
 
@@ -379,6 +437,7 @@ class Scenario(_Strict):
     initial: InitialSection = InitialSection()
     simulation: SimulationSection
     environment: EnvironmentSection = EnvironmentSection()
+    actuator: ActuatorSection | None = None
 
     def build(self, base_dir: Path | None = None, source: str = "<scenario>") -> BuiltScenario:
         """The plant, reference, controller, initial state and simulate() arguments."""
@@ -494,7 +553,7 @@ class Scenario(_Strict):
 
     def _build_actuator(self, plant: Any) -> Any:
         """The actuator block (None: ideal). An ``[actuator]`` section plugs in here."""
-        return None
+        return None if self.actuator is None else self.actuator.build(plant)
 
 
 @dataclass
@@ -517,6 +576,18 @@ class BuiltScenario:
         kwargs = {**self.simulate_kwargs, **overrides}
         if kwargs.get("actuator") is None:
             kwargs.pop("actuator", None)
+        from auvkit.allocation.guided import GuidanceProvider
+
+        if isinstance(self.reference, GuidanceProvider):
+            from auvkit.allocation.guided import simulate_guided
+            from auvkit.sim.blocks import IdealActuator
+
+            actuator = kwargs.get("actuator") or IdealActuator()
+            return simulate_guided(
+                self.plant, self.controller, self.reference.guidance, actuator,
+                t_final=kwargs["t_final"], dt=kwargs["dt"], x0=kwargs["x0"], t0=kwargs.get("t0", 0.0),
+                engine=kwargs.get("engine", "auto"), bounds=kwargs.get("bounds"),
+            )
         return simulate(self.plant, self.controller, **kwargs)
 
 
