@@ -83,11 +83,23 @@ def _mission_figures() -> list[Figure]:
     import tempfile
     from pathlib import Path
 
-    from auvkit.experiments import mission
+    from auvkit.experiments import failures, mission
 
     with tempfile.TemporaryDirectory() as d:
+        mission.run_mission_only(Path(d))  # compiled kernels loaded from the cache
         t0 = time.perf_counter()
         mission.run_mission_only(Path(d))
         wall = time.perf_counter() - t0
-    return [Figure("allocation", "Sec. 5.3 mission, one run (waypoint guidance), wall time", wall, "s",
-                   note="simulation only, no figures")]
+        t0 = time.perf_counter()
+        mission.run(Path(d))
+        wall_exp = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        failures.run(Path(d))
+        wall_fail = time.perf_counter() - t0
+    return [
+        Figure("allocation", "Sec. 5.3 mission, one 200 s run (waypoint guidance), wall time", wall, "s",
+               note="compiled guided loop, no figures"),
+        Figure("allocation", "mission experiment (6 runs, Figs. 16-22), wall time", wall_exp, "s", "< 60 s",
+               note="with failures below"),
+        Figure("allocation", "failure study (4 runs, 2 figures), wall time", wall_fail, "s"),
+    ]
