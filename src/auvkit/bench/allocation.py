@@ -99,7 +99,7 @@ def _mission_figures() -> list[Figure]:
     return [
         Figure("allocation", "Sec. 5.3 mission, one 200 s run (waypoint guidance), wall time", wall, "s",
                note="compiled guided loop, no figures"),
-        Figure("allocation", "mission experiment (6 runs, Figs. 16-22), wall time", wall_exp, "s", "< 60 s",
+        Figure("allocation", "mission experiment (5 runs, Figs. 16-22), wall time", wall_exp, "s", "< 60 s",
                note="with failures below"),
         Figure("allocation", "failure study (4 runs, 2 figures), wall time", wall_fail, "s"),
     ]
