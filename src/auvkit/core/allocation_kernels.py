@@ -8,12 +8,13 @@ the 6 DOFs) are allocated; what the thrusters do in the other DOFs is applied as
 Everything the kernel needs is packed by :func:`auvkit.allocation.actuator.pack_allocator`
 into one flat float vector ``ap``: a header of sizes and offsets, then per *configuration*
 (one per interval between thruster failures) its start time, the weighted pseudo-inverse
-``P`` (n x k, eq. 59 with the weighting H of eq. 60), the masked ``T_k``, the force limits,
-the QP Hessian ``Q = T_k^T W T_k + eps H`` and a controllability flag.
+``P`` (n x k, eq. 59 with the weighting H of eq. 60, corrected to least disturb the
+uncontrolled DOFs where the null space allows), the masked ``T_k``, the force limits, the QP
+Hessian ``Q = T_k^T W T_k + T_u^T W_u T_u + eps H`` and a controllability flag.
 
 The constrained problem is the bounded weighted least-squares problem
 
-    min_f  (T_k f - tau_k)^T W (T_k f - tau_k) + eps f^T H f,   lo <= f <= hi,
+    min_f  (T_k f - tau_k)^T W (T_k f - tau_k) + |W_u^1/2 T_u f|^2 + eps f^T H f,   lo <= f <= hi,
 
 solved by a primal active-set method (exact and finite for a strictly convex box QP). When
 the minimum-norm solution already lies inside the limits it is returned unchanged, so the
