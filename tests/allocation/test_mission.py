@@ -128,3 +128,28 @@ def test_scenario_with_los_and_a_failure(tmp_path):
     d["actuator"]["failures"] = [{"thruster": "f9", "time": 20.0}]
     with pytest.raises(ConfigError, match="m.toml: unknown thruster 'f9'"):
         parse_scenario(d, "m.toml").build(None, "m.toml")
+
+
+def test_saturation_is_reported_and_gives_up_surge_first(cfg):
+    res = mission.run_mission(cfg)
+    a = res.meta["allocation"]
+    assert a["limits"] and a["time_unattained_s"] > 0.0
+    assert a["time_at_limit_s"]["f1"] > 0.0 or a["time_at_limit_s"]["f2"] > 0.0
+    sh = a["max_shortfall"]
+    # relative to the demand each DOF had, surge gives way far more than the attitude moments
+    peak = np.abs(res.tau_cmd).max(axis=0)
+    rel = {d: sh[d] / max(peak[i], 1e-9) for d, i in (("surge", 0), ("roll", 3), ("pitch", 4), ("yaw", 5))}
+    assert rel["surge"] > 5 * max(rel["roll"], rel["pitch"])
+
+
+def test_mission_tau_max_is_the_attainable_wrench(cfg):
+    from auvkit.allocation import attainable_wrench, configuration_matrix
+    from auvkit.model.loader import load_vehicle
+
+    v = load_vehicle(cfg.vehicle)
+    c = configuration_matrix(v, cfg.dofs)
+    att = attainable_wrench(c.matrix, -v.thrusters.max_reverse, v.thrusters.max_forward)
+    np.testing.assert_allclose(cfg.tau_max, att.min(axis=1), atol=5e-3)
+    # surge: 2 x 40 N reverse, 2 x 50 N forward; yaw: f1 - f2 with f1 + f2 = 0 -> 0.154 * 2 * 40
+    np.testing.assert_allclose(att[0], [80.0, 100.0], atol=1e-6)
+    np.testing.assert_allclose(att[3], [0.154 * 80, 0.154 * 80], atol=1e-6)

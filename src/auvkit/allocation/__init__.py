@@ -13,7 +13,7 @@ from auvkit.allocation.configuration import (
     configuration_matrix,
     uncontrollable_dofs,
 )
-from auvkit.allocation.constrained import AllocationResult, constrained_allocation
+from auvkit.allocation.constrained import AllocationResult, attainable_wrench, constrained_allocation
 from auvkit.allocation.minimum_norm import SVDAllocation, minimum_norm_allocation, svd_allocation
 from auvkit.allocation.thruster import ThrusterMap
 
@@ -27,6 +27,7 @@ __all__ = [
     "ThrusterFailure",
     "ThrusterMap",
     "allocation_summary",
+    "attainable_wrench",
     "configuration_matrix",
     "constrained_allocation",
     "minimum_norm_allocation",

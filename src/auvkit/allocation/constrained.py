@@ -26,7 +26,13 @@ from auvkit.allocation.configuration import DOF_NAMES, dof_indices
 from auvkit.allocation.minimum_norm import suppress_uncontrolled, svd_allocation
 from auvkit.errors import ConfigError
 
-__all__ = ["AllocationResult", "DEFAULT_PRIORITY", "constrained_allocation", "priority_weights"]
+__all__ = [
+    "AllocationResult",
+    "DEFAULT_PRIORITY",
+    "attainable_wrench",
+    "constrained_allocation",
+    "priority_weights",
+]
 
 #: priority weights per DOF: attitude before surge (sway and heave, rarely controlled, like surge)
 DEFAULT_PRIORITY = {"surge": 1.0, "sway": 1.0, "heave": 1.0, "roll": 1e4, "pitch": 1e4, "yaw": 1e4}
@@ -163,3 +169,29 @@ def constrained_allocation(
         saturated=at_limit,
         attained=bool(np.max(np.abs(short)) <= 1e-4 * scale),
     )
+
+
+def attainable_wrench(T: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
+    """Largest wrench each controlled DOF can get alone within the force limits (linear programs).
+
+    For DOF i: max +-(T f)_i subject to (T f)_j = 0 for the other controlled DOFs and
+    ``lower <= f <= upper``. Returns a (k, 2) array: [most negative magnitude, most positive]
+    (N or N m); ``min`` over a row is the symmetric limit a controller can be given (tau_max).
+    """
+    from scipy.optimize import linprog
+
+    T = np.asarray(T, dtype=float)
+    k, n = T.shape
+    bounds = list(zip(np.asarray(lower, dtype=float), np.asarray(upper, dtype=float), strict=True))
+    out = np.zeros((k, 2))
+    for i in range(k):
+        others = [j for j in range(k) if j != i]
+        A_eq = T[others] if others else None
+        b_eq = np.zeros(len(others)) if others else None
+        for col, sign in ((0, 1.0), (1, -1.0)):
+            # linprog minimises: sign = +1 minimises T_i f (most negative), -1 maximises it
+            res = linprog(sign * T[i], A_eq=A_eq, b_eq=b_eq, bounds=bounds, method="highs")
+            if not res.success:
+                raise ConfigError(f"cannot compute the attainable wrench of DOF {i}: {res.message}")
+            out[i, col] = abs(float(T[i] @ res.x))
+    return out

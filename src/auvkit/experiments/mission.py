@@ -66,6 +66,7 @@ class MissionConfig:
     limits: bool
     failures: tuple[tuple[str, float], ...] = field(default_factory=tuple)
     max_rpm: float = 3000.0
+    tau_max: tuple[float, ...] | None = None
     source: str = "mission.toml"
 
     def with_(self, **changes: Any) -> MissionConfig:
@@ -127,6 +128,8 @@ def mission_from_dict(d: dict[str, Any], source: str = "<mission>") -> MissionCo
         lam=_floats(_get(c, "lam", f"{source} [controller]"), len(dofs), f"{source} [controller] lam"),
         gamma=_floats(c.get("gamma", 0.5), 1, f"{source} [controller] gamma")[0],
         regressor=str(c.get("regressor", "reference")),
+        tau_max=(None if c.get("tau_max") is None
+                 else _floats(c["tau_max"], len(dofs), f"{source} [controller] tau_max")),
         guidance="los" if kind == "los" else "waypoints",
         waypoints=waypoints,  # type: ignore[arg-type]
         k=_floats(g.get("k", 0.2), 1, f"{where_g} k")[0],
@@ -208,7 +211,7 @@ def build_mission(cfg: MissionConfig) -> MissionSetup:
     controller = AdaptiveTrackingController(
         provider, terms, kd=cfg.kd, lam=cfg.lam, gamma=[cfg.gamma] * terms.n,
         theta0=terms.values(nominal).tolist(), regressor=cfg.regressor, lyapunov_mass=plant.mass_matrix(),
-        theta_true=terms.values(plant).tolist(),
+        theta_true=terms.values(plant).tolist(), tau_max=None if cfg.tau_max is None else list(cfg.tau_max),
     )
     allocator = ThrustAllocator(
         nominal, cfg.dofs, limits=cfg.limits,
@@ -509,7 +512,9 @@ def _gain(cfg: MissionConfig, which: str, dof: str) -> str:
     return f"{vals[cfg.dofs.index(dof)]:g}" if dof in cfg.dofs else "-"
 
 
-def _claims(m: dict[str, Any], los_m: dict[str, Any] | None, cfg: MissionConfig) -> list[Claim]:
+def _claims(
+    m: dict[str, Any], los_m: dict[str, Any] | None, cfg: MissionConfig, free_m: dict[str, Any] | None = None
+) -> list[Claim]:
     rt = m["reach_times_s"]
     reached = sum(x is not None for x in rt)
     claims = [
@@ -557,31 +562,48 @@ def _claims(m: dict[str, Any], los_m: dict[str, Any] | None, cfg: MissionConfig)
             max(sw), "deg",
         )
     )
-    pdl = m["peak_delay_after_switch_s"]
+    # Fig. 22's claims are about the unconstrained allocation (eq. 59), as in the paper; the
+    # constrained run's numbers go in the note
+    fm = free_m if free_m is not None else m
+    which = "eq. (59), no limits (as the paper's Fig. 22)" if free_m is not None else "this run"
+    pdl = fm["peak_delay_after_switch_s"]
+    pdl_c = m["peak_delay_after_switch_s"]
     claims.append(
         Claim(
             NAME, "all thrusters peak at the beginning of each new set-point", "peaks just after each switch",
-            f"latest thruster peak {max(pdl):.2f} s after a leg starts (legs: "
+            f"{which}: latest thruster peak {max(pdl):.2f} s after a leg starts (legs: "
             f"{', '.join(f'{x:.2f}' for x in pdl)} s)", bool(max(pdl) <= 2.0),
-            "criterion: every thruster's largest |f| in each leg within 2 s of the switch",
+            "criterion: every thruster's largest |f| in each leg within 2 s of the switch; with the "
+            f"force limits {max(pdl_c):.2f} s (a saturated thruster stays at its limit for a while)",
             max(pdl), "s",
         )
     )
-    eff = m["thrust_effort_Ns"]
-    pk = m["peak_force_N"]
-    names = list(eff)
-    surge_n = names[:2]
-    others = names[2:]
-    dom = min(eff[n] for n in surge_n) > max(eff[n] for n in others) and min(pk[n] for n in surge_n) > max(
-        pk[n] for n in others
-    )
-    share = sum(eff[n] for n in surge_n) / max(m["thrust_effort_total_Ns"], 1e-12)
+
+    def dominance(mm: dict[str, Any]) -> tuple[bool, float, str]:
+        eff = mm["thrust_effort_Ns"]
+        pk = mm["peak_force_N"]
+        names = list(eff)
+        surge_n, others = names[:2], names[2:]
+        dom = min(eff[n] for n in surge_n) > max(eff[n] for n in others) and min(
+            pk[n] for n in surge_n
+        ) > max(pk[n] for n in others)
+        share = sum(eff[n] for n in surge_n) / max(mm["thrust_effort_total_Ns"], 1e-12)
+        text = (
+            f"f1+f2 carry {100 * share:.0f} % of the thrust effort; peaks f1 {pk[names[0]]:.1f} N, "
+            f"f2 {pk[names[1]]:.1f} N, f3-f6 <= {max(pk[n] for n in others):.1f} N"
+        )
+        return bool(dom), share, text
+
+    dom, share, text = dominance(fm)
+    dom_c, _, text_c = dominance(m)
     claims.append(
         Claim(
             NAME, "f1 and f2 (surge thrusters) dominate the thrust", "f1, f2 much higher than the others",
-            f"f1+f2 carry {100 * share:.0f} % of the thrust effort; peaks f1 {pk[names[0]]:.1f} N, "
-            f"f2 {pk[names[1]]:.1f} N, f3-f6 <= {max(pk[n] for n in others):.1f} N",
-            bool(dom), "effort = integral of |f_i| dt; peak = max |f_i|", share, "fraction",
+            f"{which}: {text}", dom,
+            "criterion: f1 and f2 each above every vertical thruster in effort (integral of |f_i| dt) and "
+            f"peak; with the force limits: {text_c} ({'holds' if dom_c else 'does not hold'}: the limits "
+            "clip f1 and f2 first)",
+            share, "fraction",
         )
     )
     ratio = m["path_length_m"] / m["straight_line_length_m"]
@@ -639,7 +661,7 @@ def run(out_dir: Path, progress: Progress | None = None) -> ExperimentOutput:
     los = run_mission(los_cfg)
     if progress:
         progress(0.55, "mission: unconstrained allocation (eq. 59)")
-    free = run_mission(cfg.with_(limits=False))
+    free = run_mission(cfg.with_(limits=False, tau_max=None))
     orbit_cfg = cfg.with_(k=1.0, acceptance_radius=0.2)
     orbit = run_mission(orbit_cfg)
     orbit_m = mission_metrics(orbit, orbit_cfg)
@@ -652,7 +674,7 @@ def run(out_dir: Path, progress: Progress | None = None) -> ExperimentOutput:
     if progress:
         progress(0.7, "mission: figures")
     figures = _figures(res, los, cfg, out_dir, free)
-    claims = _claims(m, los_m, cfg)
+    claims = _claims(m, los_m, cfg, free_m)
     claims.append(
         Claim(
             NAME, "peak thruster force without limits (eq. 59 unconstrained)", "not stated",
