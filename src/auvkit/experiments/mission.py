@@ -739,6 +739,8 @@ def run(out_dir: Path, progress: Progress | None = None) -> ExperimentOutput:
             "theta_d = atan2(-e3, sqrt(e1^2 + e2^2)) (NED, horizontal distance).",
             "Thrusters limited to 50 N forward / 40 N reverse (assumed, vehicle file); the allocator gives "
             "up surge before attitude when the demand is not attainable (see docs/allocation.md).",
-            "The guidance is sampled every dt = 0.02 s and held over the RK4 step.",
+            f"The guidance is sampled every dt = {cfg.dt:g} s and held over the RK4 step.",
+            f"The controller is saturated at tau_max = {cfg.tau_max} (the thrusters' attainable wrench per "
+            "DOF, auvkit.allocation.attainable_wrench); the unconstrained comparison run has no tau_max.",
         ],
     )
