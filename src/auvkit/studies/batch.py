@@ -124,24 +124,31 @@ def _measure(z, noise, nk, zm):  # pragma: no cover - compiled
 
 @njit(cache=True, nogil=True)
 def _rhs(
-    t, z, z_x, zm, p, kind, cp, akind, ap, zdot_x, zdot_c, tau_cmd, tau, forces, s, hold, noisy, noise, nk
+    t, z, z_x, p, kind, cp, akind, ap, zdot_x, zdot_c, tau_cmd, tau, forces, s, hold
 ):  # pragma: no cover
-    """z' of the closed loop, :func:`auvkit.core.closed_loop.closed_loop_rhs` with a measured state.
+    """z' of the closed loop: :func:`auvkit.core.closed_loop.closed_loop_rhs` on views made once.
 
     ``z_x`` is the plant part ``z[:13]``, ``zdot_x`` and ``zdot_c`` the plant and controller
-    parts of z' (views made once per run, not per call: a view costs as much as a kernel).
-    Without noise the controller sees ``z`` itself (the single-run path); with noise it sees
-    ``zm`` (written here), the plant always integrates the true ``z``.
+    parts of z' (views made once per run, not per call).
     """
-    zc = z
-    if noisy:
-        _measure(z, noise, nk, zm)
-        zc = zm
     if not hold:
-        control_output(kind, t, zc, cp, tau_cmd, s)
+        control_output(kind, t, z, cp, tau_cmd, s)
     actuate(akind, t, ap, tau_cmd, tau, forces)
     plant_rhs(z_x, tau, p, zdot_x, s)
-    control_derivative(kind, t, zc, cp, zdot_c, s)
+    control_derivative(kind, t, z, cp, zdot_c, s)
+
+
+@njit(cache=True, nogil=True)
+def _rhs_noisy(
+    t, z, z_x, zm, p, kind, cp, akind, ap, zdot_x, zdot_c, tau_cmd, tau, forces, s, hold, noise, nk
+):  # pragma: no cover
+    """:func:`_rhs` with a measured state: the controller sees ``zm`` (written here), the plant ``z``."""
+    _measure(z, noise, nk, zm)
+    if not hold:
+        control_output(kind, t, zm, cp, tau_cmd, s)
+    actuate(akind, t, ap, tau_cmd, tau, forces)
+    plant_rhs(z_x, tau, p, zdot_x, s)
+    control_derivative(kind, t, zm, cp, zdot_c, s)
 
 
 @njit(cache=True, nogil=True)
@@ -230,7 +237,10 @@ def run_one(
         t = t0 + i * dt
         if noisy:
             noise_sample(key, i, nk)
-        _rhs(t, z, z_x, zm, p, kind, cp, akind, ap, k0x, k0c, tc, ta, ff, s, False, noisy, noise, nk)
+        if noisy:
+            _rhs_noisy(t, z, z_x, zm, p, kind, cp, akind, ap, k0x, k0c, tc, ta, ff, s, False, noise, nk)
+        else:
+            _rhs(t, z, z_x, p, kind, cp, akind, ap, k0x, k0c, tc, ta, ff, s, False)
         logged = i % stride == 0
         bad = not state_is_sane(z_x, max_speed, max_rate)
         for j in range(6):
@@ -249,7 +259,10 @@ def run_one(
                 for j in range(nf):
                     f_log[r, j] = ff[j]
                 if sig_log.shape[1] > 0:
-                    control_signals(kind, t, zm if noisy else z, cp, sig, s)
+                    if noisy:
+                        control_signals(kind, t, zm, cp, sig, s)
+                    else:
+                        control_signals(kind, t, z, cp, sig, s)
                     for j in range(sig.shape[0]):
                         sig_log[r, j] = sig[j]
         if bad:
@@ -260,53 +273,62 @@ def run_one(
             break
         for j in range(nz):
             zt[j] = z[j] + 0.5 * dt * k0[j]
-        _rhs(
-            t + 0.5 * dt,
-            zt,
-            zt_x,
-            zm,
-            p,
-            kind,
-            cp,
-            akind,
-            ap,
-            k1x,
-            k1c,
-            tc,
-            ta,
-            ff,
-            s,
-            sampled,
-            noisy,
-            noise,
-            nk,
-        )
+        if noisy:
+            _rhs_noisy(
+                t + 0.5 * dt,
+                zt,
+                zt_x,
+                zm,
+                p,
+                kind,
+                cp,
+                akind,
+                ap,
+                k1x,
+                k1c,
+                tc,
+                ta,
+                ff,
+                s,
+                sampled,
+                noise,
+                nk,
+            )
+        else:
+            _rhs(t + 0.5 * dt, zt, zt_x, p, kind, cp, akind, ap, k1x, k1c, tc, ta, ff, s, sampled)
         for j in range(nz):
             zt[j] = z[j] + 0.5 * dt * k1[j]
-        _rhs(
-            t + 0.5 * dt,
-            zt,
-            zt_x,
-            zm,
-            p,
-            kind,
-            cp,
-            akind,
-            ap,
-            k2x,
-            k2c,
-            tc,
-            ta,
-            ff,
-            s,
-            sampled,
-            noisy,
-            noise,
-            nk,
-        )
+        if noisy:
+            _rhs_noisy(
+                t + 0.5 * dt,
+                zt,
+                zt_x,
+                zm,
+                p,
+                kind,
+                cp,
+                akind,
+                ap,
+                k2x,
+                k2c,
+                tc,
+                ta,
+                ff,
+                s,
+                sampled,
+                noise,
+                nk,
+            )
+        else:
+            _rhs(t + 0.5 * dt, zt, zt_x, p, kind, cp, akind, ap, k2x, k2c, tc, ta, ff, s, sampled)
         for j in range(nz):
             zt[j] = z[j] + dt * k2[j]
-        _rhs(t + dt, zt, zt_x, zm, p, kind, cp, akind, ap, k3x, k3c, tc, ta, ff, s, sampled, noisy, noise, nk)
+        if noisy:
+            _rhs_noisy(
+                t + dt, zt, zt_x, zm, p, kind, cp, akind, ap, k3x, k3c, tc, ta, ff, s, sampled, noise, nk
+            )
+        else:
+            _rhs(t + dt, zt, zt_x, p, kind, cp, akind, ap, k3x, k3c, tc, ta, ff, s, sampled)
         h6 = dt / 6.0
         for j in range(nz):
             zn[j] = z[j] + h6 * (k0[j] + 2.0 * k1[j] + 2.0 * k2[j] + k3[j])
