@@ -51,6 +51,10 @@ def _register() -> None:
 
     app.add_typer(hydro.app, name="hydro")
 
+    from auvkit.cli import simulate
+
+    app.command("simulate")(simulate.simulate_cmd)
+
 
 _register()
 

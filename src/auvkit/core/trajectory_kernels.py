@@ -11,8 +11,8 @@ Layout of ``tp[off:]``: ``[pos_kind, att_kind, pos params (12), att params (10),
 
 Position kinds (all C2, the note under paper eq. 44):
   0 CONST     c (3)
-  1 HARMONIC  p_i = c_i + A_i sin(w t + phi_i): c (3), A (3), phi (3), w; eq. (44) is
-              A = (5, 5, 0.5), phi = (0, pi/2, 0), w = 0.02 rad/s
+  1 HARMONIC  p_i = c_i + A_i sin(w t + phi_i): c (3), A_i cos(phi_i) (3), A_i sin(phi_i) (3),
+              w; eq. (44) is A = (5, 5, 0.5), phi = (0, pi/2, 0), w = 0.02 rad/s
   2 HELIX     p = c + [R cos(w t + phi), R sin(w t + phi), v_z t]: c (3), R, w, phi, v_z
   3 LINE      p = p0 + v t: p0 (3), v (3)
   4 SPLINE    natural cubic spline through waypoints, extended linearly outside the knots:
@@ -120,15 +120,17 @@ def traj_eval(tp, off, t, out, o):  # pragma: no cover - compiled
             out[o + O_V + i] = 0.0
             out[o + O_A + i] = 0.0
     elif pk == P_HARMONIC:
+        # A sin(w t + phi) = (A cos phi) sin(w t) + (A sin phi) cos(w t): one sin and one cos
         w = tp[b + 9]
+        sn = math.sin(w * t)
+        cs = math.cos(w * t)
         for i in range(3):
-            amp = tp[b + 3 + i]
-            ph = w * t + tp[b + 6 + i]
-            sn = math.sin(ph)
-            cs = math.cos(ph)
-            out[o + O_P + i] = tp[b + i] + amp * sn
-            out[o + O_V + i] = amp * w * cs
-            out[o + O_A + i] = -amp * w * w * sn
+            ac = tp[b + 3 + i]
+            as_ = tp[b + 6 + i]
+            val = ac * sn + as_ * cs
+            out[o + O_P + i] = tp[b + i] + val
+            out[o + O_V + i] = w * (ac * cs - as_ * sn)
+            out[o + O_A + i] = -w * w * val
     elif pk == P_HELIX:
         r = tp[b + 3]
         w = tp[b + 4]

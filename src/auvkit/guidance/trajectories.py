@@ -477,7 +477,8 @@ class Harmonic(Trajectory):
         )
 
     def _position_data(self) -> np.ndarray:
-        return np.concatenate([[tk.P_HARMONIC], self.center, self.amplitude, self.phase, [self.omega]])
+        return np.concatenate([[tk.P_HARMONIC], self.center, self.amplitude * np.cos(self.phase),
+                               self.amplitude * np.sin(self.phase), [self.omega]])
 
 
 class Circle(Harmonic):

@@ -1,0 +1,73 @@
+"""``auvkit simulate SCENARIO.toml -o DIR``: run a scenario file, write the result and its figures."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import typer
+
+from auvkit.cli.common import EXIT_RUN_FAILED, console, err_console, user_errors
+
+
+@user_errors
+def simulate_cmd(
+    scenario: str = typer.Argument(
+        ..., help="a scenario file (TOML) or a shipped scenario name, e.g. 'circle'"
+    ),
+    out: Path = typer.Option(Path("out/simulate"), "--out", "-o", help="output folder"),
+    figures: bool = typer.Option(True, "--figures/--no-figures", help="write the standard PNG figures"),
+    engine: str = typer.Option(
+        None, "--engine", help="override the scenario's engine: auto, compiled, python"
+    ),
+) -> None:
+    """Simulate a scenario; write NAME.nc (netCDF), NAME-summary.json and the figures into DIR.
+
+    A diverged run still writes what was computed up to the divergence, says so on stderr and
+    exits with code 3; a bad scenario gets one line and exit code 2.
+    """
+    from auvkit.io.atomic import write_text
+    from auvkit.io.netcdf import write_result
+    from auvkit.sim.scenario import load_scenario
+
+    scen, base, source = load_scenario(scenario)
+    built = scen.build(base, source)
+    overrides: dict[str, object] = {"on_divergence": "return"}
+    if engine is not None:
+        if engine not in ("auto", "compiled", "python"):
+            raise typer.BadParameter(f"--engine must be auto, compiled or python, got {engine!r}")
+        overrides["engine"] = engine
+    result = built.run(**overrides)
+    name = scen.name
+    out.mkdir(parents=True, exist_ok=True)
+    nc = write_result(result, out / f"{name}.nc", {"scenario": source, "scenario_name": name})
+    paths = {"result": str(nc)}
+    if figures and len(result) > 1:
+        from auvkit.report.figures import plot_result
+
+        for k, p in plot_result(result, out, prefix=name).items():
+            paths[k] = str(p)
+    summary = {
+        "scenario": source,
+        "status": result.status,
+        "message": result.message,
+        "engine": result.meta.get("engine"),
+        "dt": result.meta.get("dt"),
+        "t_end": float(result.t[-1]),
+        "final_position_error_m": float(result.signals["position_error"][-1])
+        if "position_error" in result.signals
+        else None,
+        "final_attitude_error_rad": float(result.signals["attitude_error"][-1])
+        if "attitude_error" in result.signals
+        else None,
+        "peak_force_N": float(abs(result.tau[:, :3]).max()),
+        "peak_torque_N_m": float(abs(result.tau[:, 3:]).max()),
+        "files": paths,
+    }
+    write_text(out / f"{name}-summary.json", json.dumps(summary, indent=2) + "\n")
+    for k, p in paths.items():
+        console.print(f"{k}: {p}")
+    if not result.ok:
+        err_console.print(f"[bold red]error:[/] {source}: {result.message}", highlight=False, soft_wrap=True)
+        raise typer.Exit(EXIT_RUN_FAILED)
+    console.print(f"{name}: {result.t[-1]:.6g} s simulated ({result.meta.get('engine')} engine)")
