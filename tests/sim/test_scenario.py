@@ -103,7 +103,7 @@ def test_on_trajectory_start_current_and_noise_sections(tmp_path):
         (
             "euler_deg = [0.0, 0.0, 30.0]",
             "euler_deg = [0.0, 0.0, 30.0]\nquaternion = [1, 0, 0, 0]",
-            r"initial: Value error, give euler_deg or quaternion, not both|initial: give euler_deg or quaternion",
+            r"initial: give euler_deg or quaternion, not both",
         ),
     ],
 )
