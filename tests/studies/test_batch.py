@@ -202,3 +202,70 @@ def test_bad_input_is_refused(vehicle):
         )
     with pytest.raises(ConfigError, match="dt > 0"):
         run_batch(make_state(), vehicle.params(), cs.kind, cs.params, 0, np.zeros(1), dt=0.0, n_steps=10)
+
+
+def test_allocated_thrusters_with_a_failure_bit_for_bit(vehicle):
+    from auvkit.allocation.actuator import ThrustAllocator, ThrusterFailure
+
+    act = ThrustAllocator(
+        vehicle, ("surge", "heave", "roll", "pitch", "yaw"), failures=[ThrusterFailure("f4", 1.0)]
+    )
+    ctrl = _pd(vehicle, target=(0.5, 0.0, 0.3))
+    cs, aspec = ctrl.compiled_spec(), act.compiled_spec()
+    x0 = make_state([0.0, 0.0, 0.0], [0.0, 0.05, 0.0])
+    b = run_batch(
+        x0,
+        vehicle.params(),
+        cs.kind,
+        cs.params,
+        aspec.kind,
+        aspec.params,
+        dt=0.02,
+        n_steps=150,
+        n_forces=6,
+        max_speed=Bounds.for_vehicle(vehicle).max_speed,
+    )
+    ref = simulate(vehicle, ctrl, actuator=act, t_final=3.0, dt=0.02, x0=x0, engine="compiled")
+    assert np.array_equal(b.z[0, :, :13], ref.x)
+    assert np.array_equal(b.forces[0], ref.forces)
+    assert np.all(ref.forces[ref.t >= 1.0, 3] == 0.0) and np.any(ref.forces[ref.t < 1.0, 3] != 0.0)
+
+
+def test_adaptive_controller_states_bit_for_bit(vehicle):
+    from auvkit.control import AdaptiveTrackingController, RegressorTerms
+    from auvkit.guidance import Circle
+
+    traj = Circle.paper()
+    terms = RegressorTerms.from_model(("surge", "sway", "heave", "pitch", "yaw"), linear_damping=False)
+    ctrl = AdaptiveTrackingController(
+        traj,
+        terms,
+        kd=[10, 15, 40, 10, 10],
+        lam=[45, 15, 20, 20, 20],
+        gamma=[170, 15, 30, 20, 30, 20, 10, 10, 10, 10],
+        theta0=terms.values(vehicle),
+        regressor="desired",
+        tau_max=[100, 100, 100, 20, 20],
+    )
+    r0 = traj.at(0.0)
+    x0 = make_state(r0.position + np.array([0.1, -0.05, 0.02]), r0.quaternion, r0.body_velocity)
+    plant = vehicle.scaled(added_mass=1.2, linear_damping=0.6, quadratic_damping=1.4)
+    cs = ctrl.compiled_spec()
+    z0 = np.concatenate([x0, ctrl.initial_state()])
+    b = run_batch(
+        np.array([z0, z0]),
+        np.array([plant.params(current=[0.1, 0, 0])] * 2),
+        cs.kind,
+        cs.params,
+        0,
+        np.zeros(1),
+        dt=0.02,
+        n_steps=200,
+        n_signals=len(ctrl.signal_names),
+        max_speed=Bounds.for_vehicle(vehicle).max_speed,
+    )
+    ref = simulate(plant, ctrl, t_final=4.0, dt=0.02, x0=x0, current=[0.1, 0, 0], engine="compiled")
+    for r in range(2):  # each run its own copy of the controller's work area
+        assert np.array_equal(b.z[r, :, :13], ref.x) and np.array_equal(b.z[r, :, 13:], ref.xc)
+        for i, name in enumerate(ctrl.signal_names):
+            assert np.array_equal(b.signals[r, :, i], ref.signals[name])
