@@ -345,3 +345,33 @@ def test_uncertainty_experiment_for_reproduce(tmp_path):
     for p in out.figures.values():
         assert p.suffix == ".png" and p.stat().st_size > 10_000 and tmp_path in p.parents
     assert out.claims[0].holds is not None and out.claims[0].value == out.metrics["adaptive"]["success_rate"]
+
+
+def test_a_chunk_failing_on_a_dask_worker_is_recorded(small_data, tmp_path, monkeypatch):
+    from distributed import LocalCluster
+
+    from auvkit.studies import runner
+
+    real = runner._task
+
+    def task(cfg, a, b, vehicle):
+        if a == 4:
+            raise RuntimeError("worker lost")
+        return real(cfg, a, b, vehicle)
+
+    monkeypatch.setattr(runner, "_task", task)
+    cfg = parse_study(small_data)
+    with LocalCluster(
+        n_workers=1,
+        threads_per_worker=2,
+        processes=False,
+        dashboard_address=None,
+        protocol="tcp",
+        host="127.0.0.1",
+    ) as cluster:
+        res = run_study(cfg, tmp_path / "d", scheduler=cluster.scheduler_address, figures=False)
+    t = _table(tmp_path / "d")
+    lost = t[t["run"].between(4, 7)]
+    assert (lost["status"] == "error").all() and lost["chunk_error"].all()
+    assert lost["message"].str.contains("worker lost").all()
+    assert (t.loc[~t["run"].between(4, 7), "status"] == "ok").all() and res.stats["errors"] == 4

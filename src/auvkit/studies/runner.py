@@ -23,7 +23,8 @@ import contextlib
 import json
 import math
 import re
-from collections.abc import Callable, Iterator
+import uuid
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -84,7 +85,9 @@ def _existing_chunks(chunk_dir: Path) -> list[tuple[int, int, Path]]:
     return out
 
 
-def plan_chunks(runs: int, chunk_runs: int, done: list[tuple[int, int]] = ()) -> list[tuple[int, int]]:  # type: ignore[assignment]
+def plan_chunks(
+    runs: int, chunk_runs: int, done: Sequence[tuple[int, int]] = ()
+) -> list[tuple[int, int]]:
     """Ranges ``(start, stop)`` of at most ``chunk_runs`` runs covering the runs not in ``done``."""
     covered = np.zeros(runs, dtype=bool)
     for a, b in done:
@@ -305,16 +308,16 @@ def _run_dask(cfg, plan, chunk_dir, scheduler, client, vehicle, progress, done, 
         vfut = client.scatter(vehicle, broadcast=True)
         futures = {}
         for a, b in plan:
-            fut = client.submit(
-                _task, cfg, a, b, vfut, pure=False, key=f"auvkit-{cfg.study.name}-{a}-{b}-{cfg.fingerprint()}"
-            )
+            key = f"auvkit-{cfg.study.name}-{a}-{b}-{uuid.uuid4().hex[:8]}"  # fresh: a retry is a new task
+            fut = client.submit(_task, cfg, a, b, vfut, pure=False, key=key)
             futures[fut] = (a, b)
-        for fut in as_completed(futures):
-            a, b = futures[fut]
+        for fut in as_completed(list(futures)):
+            a, b = futures.pop(fut)
             try:
                 res = fut.result()
             except Exception as exc:  # noqa: BLE001 - a lost worker: recorded, retried later
                 res = _failed_chunk(cfg, a, b, exc)
+            fut.release()  # the chunk is here now: free it on the worker
             _write_chunk(chunk_dir, res)
             computed += b - a
             if progress:
