@@ -37,3 +37,16 @@ def test_allocate_bad_input_exits_2_without_traceback():
     assert r.exit_code == 2 and "Traceback" not in r.output and "finite" in r.output
     r = runner.invoke(app, ["allocate", "no-such-vehicle", "--wrench", "1", "2", "3", "4"])
     assert r.exit_code == 2 and "no-such-vehicle" in r.output
+
+
+def test_allocate_cli_matches_the_simulator_block():
+    from auvkit.allocation import ThrustAllocator
+    from auvkit.model.loader import load_vehicle
+
+    args = ["allocate", "bandara", "--wrench", "-120", "20", "-30", "9", "--limits", "--json"]
+    r = runner.invoke(app, args)
+    assert r.exit_code == 0, r.output
+    d = json.loads(r.stdout)
+    tau6, f = ThrustAllocator(load_vehicle("bandara")).apply(0.0, np.array([-120.0, 0, 0, 20.0, -30.0, 9.0]))
+    np.testing.assert_allclose(list(d["forces"].values()), f, atol=1e-5)
+    np.testing.assert_allclose(list(d["achieved"].values()), tau6, atol=1e-5)

@@ -35,9 +35,11 @@ def allocate_cmd(
     T = cfg.matrix
     th = v.thrusters
     if limits:
+        unc = [i for i in range(6) if i not in cfg.dofs]
         res = constrained_allocation(
-            T, tau, -th.max_reverse, th.max_forward, weights=priority_weights(cfg.dofs), names=cfg.names
-        )
+            T, tau, -th.max_reverse, th.max_forward, weights=priority_weights(cfg.dofs), names=cfg.names,
+            T_unc=cfg.full[unc], w_unc=priority_weights(unc),
+        )  # the same problem the simulator's ThrustAllocator solves
         forces, attained, saturated = res.forces, res.attained, res.saturated
     else:
         forces = svd_allocation(T).P @ tau
