@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import platform
+import re
 import time
 from dataclasses import asdict
 from datetime import UTC, datetime
@@ -33,6 +34,11 @@ def _experiment_summary(exp: ExperimentOutput, out: Path, runs: dict[str, str]) 
         "notes": exp.notes,
         "runs": runs,
     }
+
+
+def _slug(text: str) -> str:
+    """A file-name-safe form of a run name ("f3 at 30 s" -> "f3-at-30-s")."""
+    return re.sub(r"[^A-Za-z0-9_.]+", "-", text).strip("-") or "run"
 
 
 def _json_default(o: Any) -> Any:
@@ -85,7 +91,7 @@ def run_reproduction(out: Path, names: list[str], quiet: bool) -> dict[str, Any]
                 continue
             runs: dict[str, str] = {}
             for rname, res in exp.results.items():
-                rel = f"runs/{name}-{rname}.nc"
+                rel = f"runs/{name}-{_slug(rname)}.nc"
                 write_result(res, out / rel, {"experiment": name, "run": rname})
                 runs[rname] = rel
             summary["experiments"].append(_experiment_summary(exp, out, runs))
