@@ -18,7 +18,7 @@ body{font-family:system-ui,-apple-system,Segoe UI,Roboto,sans-serif;margin:2rem 
 max-width:1100px;color:#1b1f24;line-height:1.45;padding:0 1rem}
 h1{font-size:1.7rem;margin-bottom:.2rem}
 h2{border-bottom:2px solid #d0d7de;padding-bottom:.2rem;margin-top:2.2rem}
-table{border-collapse:collapse;margin:.8rem 0;font-size:.9rem}
+table{border-collapse:collapse;margin:.8rem 0;font-size:.9rem;display:block;overflow-x:auto;max-width:100%}
 th,td{border:1px solid #d0d7de;padding:.3rem .55rem;
 text-align:left;vertical-align:top}th{background:#f6f8fa}td.yes{background:#dafbe1}td.no{background:#ffebe9}
 td.na{background:#f6f8fa}figure{margin:1rem 0}figure img{max-width:100%;border:1px solid #d0d7de}
