@@ -65,8 +65,8 @@ def simulate_cmd(
         "files": paths,
     }
     write_text(out / f"{name}-summary.json", json.dumps(summary, indent=2) + "\n")
-    for k, p in paths.items():
-        console.print(f"{k}: {p}")
+    for k, path in paths.items():
+        console.print(f"{k}: {path}")
     if not result.ok:
         err_console.print(f"[bold red]error:[/] {source}: {result.message}", highlight=False, soft_wrap=True)
         raise typer.Exit(EXIT_RUN_FAILED)

@@ -67,6 +67,8 @@ from auvkit.sim.blocks import CompiledSpec, Controller
 
 __all__ = ["AdaptiveTrackingController", "FixedModelController", "MeasurementNoise", "TrackingErrors"]
 
+FloatSeq = Sequence[float] | np.ndarray
+
 SIGNAL_NAMES = (
     "V",
     "V1",
@@ -158,7 +160,7 @@ class MeasurementNoise:
 
 
 def _per(
-    values: Sequence[float] | float | None, n: int, what: str, *, positive: bool = False, nonneg: bool = False
+    values: FloatSeq | float | None, n: int, what: str, *, positive: bool = False, nonneg: bool = False
 ) -> np.ndarray:
     arr = np.asarray(values, dtype=float)
     if arr.ndim == 0:
@@ -227,20 +229,20 @@ class AdaptiveTrackingController(Controller):
         reference: ReferenceProvider,
         terms: RegressorTerms,
         *,
-        kd: Sequence[float],
-        lam: Sequence[float],
-        gamma: Sequence[float] | float,
-        theta0: Sequence[float],
+        kd: FloatSeq,
+        lam: FloatSeq,
+        gamma: FloatSeq | float,
+        theta0: FloatSeq,
         regressor: str = "reference",
         adapt: bool = True,
         projection: bool = True,
-        lower: Sequence[float] | None = None,
-        upper: Sequence[float] | None = None,
+        lower: FloatSeq | None = None,
+        upper: FloatSeq | None = None,
         dead_zone: float = 0.0,
         sigma: float = 0.0,
-        tau_max: Sequence[float] | float | None = None,
+        tau_max: FloatSeq | float | None = None,
         lyapunov_mass: np.ndarray | None = None,
-        theta_true: Sequence[float] | None = None,
+        theta_true: FloatSeq | None = None,
         measurement_noise: MeasurementNoise | None = None,
         freeze_when_saturated: bool = True,
     ) -> None:
@@ -547,13 +549,13 @@ class FixedModelController(AdaptiveTrackingController):
         reference: ReferenceProvider,
         terms: RegressorTerms,
         *,
-        kd: Sequence[float],
-        lam: Sequence[float],
-        theta0: Sequence[float],
+        kd: FloatSeq,
+        lam: FloatSeq,
+        theta0: FloatSeq,
         regressor: str = "reference",
-        tau_max: Sequence[float] | float | None = None,
+        tau_max: FloatSeq | float | None = None,
         lyapunov_mass: np.ndarray | None = None,
-        theta_true: Sequence[float] | None = None,
+        theta_true: FloatSeq | None = None,
         measurement_noise: MeasurementNoise | None = None,
     ) -> None:
         super().__init__(

@@ -47,6 +47,9 @@ __all__ = [
 ]
 
 
+FloatSeq = Sequence[float] | np.ndarray
+
+
 class TrajectoryError(ConfigError):
     """A trajectory is invalid (not C2, inconsistent derivatives, bad waypoints)."""
 
@@ -141,10 +144,10 @@ class Reference:
     @classmethod
     def from_body(
         cls,
-        position: Sequence[float],
-        attitude: Sequence[float],
-        nu: Sequence[float] = (0.0,) * 6,
-        nu_dot: Sequence[float] = (0.0,) * 6,
+        position: FloatSeq,
+        attitude: FloatSeq,
+        nu: FloatSeq = (0.0,) * 6,
+        nu_dot: FloatSeq = (0.0,) * 6,
     ) -> Reference:
         """Build from body-frame terms: ``attitude`` is ZYX Euler (rad) or a quaternion.
 
@@ -201,10 +204,10 @@ class SetpointReference(ReferenceProvider):
 
     def set_body(
         self,
-        position: Sequence[float],
-        attitude: Sequence[float],
-        nu: Sequence[float] = (0.0,) * 6,
-        nu_dot: Sequence[float] = (0.0,) * 6,
+        position: FloatSeq,
+        attitude: FloatSeq,
+        nu: FloatSeq = (0.0,) * 6,
+        nu_dot: FloatSeq = (0.0,) * 6,
     ) -> None:
         """Set from body-frame terms (see :meth:`Reference.from_body`)."""
         self._ref = Reference.from_body(position, attitude, nu, nu_dot)
@@ -237,7 +240,7 @@ class Attitude:
 class ConstantAttitude(Attitude):
     """A fixed attitude: ZYX Euler angles (rad, 3 values) or a quaternion (4 values)."""
 
-    def __init__(self, attitude: Sequence[float] = (0.0, 0.0, 0.0)) -> None:
+    def __init__(self, attitude: FloatSeq = (0.0, 0.0, 0.0)) -> None:
         self.quaternion = _quat(attitude, "attitude")
 
     def at(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -273,8 +276,8 @@ class RotatingAttitude(Attitude):
 
     def __init__(
         self,
-        start: Sequence[float] = (0.0, 0.0, 0.0),
-        axis: Sequence[float] = (0.0, 1.0, 0.0),
+        start: FloatSeq = (0.0, 0.0, 0.0),
+        axis: FloatSeq = (0.0, 1.0, 0.0),
         rate: float = 0.0,
         amplitude: float = 0.0,
         frequency: float = 0.0,
@@ -310,7 +313,7 @@ class RotatingAttitude(Attitude):
         return d
 
 
-def _attitude(att: Attitude | Sequence[float] | None) -> Attitude:
+def _attitude(att: Attitude | FloatSeq | None) -> Attitude:
     if att is None:
         return ConstantAttitude()
     if isinstance(att, Attitude):
@@ -434,7 +437,7 @@ class ConstantPose(Trajectory):
     """Hold a pose: position (m, NED) and attitude (Euler rad or quaternion)."""
 
     def __init__(
-        self, position: Sequence[float] = (0.0, 0.0, 0.0), attitude: Attitude | Sequence[float] | None = None
+        self, position: FloatSeq = (0.0, 0.0, 0.0), attitude: Attitude | FloatSeq | None = None
     ) -> None:
         self.position = _vec(position, 3, "position")
         self.attitude = _attitude(attitude)
@@ -452,11 +455,11 @@ class Harmonic(Trajectory):
 
     def __init__(
         self,
-        center: Sequence[float],
-        amplitude: Sequence[float],
-        phase: Sequence[float],
+        center: FloatSeq,
+        amplitude: FloatSeq,
+        phase: FloatSeq,
         omega: float,
-        attitude: Attitude | Sequence[float] | None = None,
+        attitude: Attitude | FloatSeq | None = None,
     ) -> None:
         self.center = _vec(center, 3, "center")
         self.amplitude = _vec(amplitude, 3, "amplitude")
@@ -507,9 +510,9 @@ class Circle(Harmonic):
         radius: float,
         omega: float,
         heave_amplitude: float = 0.0,
-        center: Sequence[float] = (0.0, 0.0, 0.0),
+        center: FloatSeq = (0.0, 0.0, 0.0),
         phase: float = 0.0,
-        attitude: Attitude | Sequence[float] | None = None,
+        attitude: Attitude | FloatSeq | None = None,
     ) -> None:
         super().__init__(
             center, [radius, radius, heave_amplitude], [phase, phase + 0.5 * np.pi, phase], omega, attitude
@@ -531,9 +534,9 @@ class Helix(Trajectory):
         radius: float,
         omega: float,
         climb_rate: float,
-        center: Sequence[float] = (0.0, 0.0, 0.0),
+        center: FloatSeq = (0.0, 0.0, 0.0),
         phase: float = 0.0,
-        attitude: Attitude | Sequence[float] | None = None,
+        attitude: Attitude | FloatSeq | None = None,
     ) -> None:
         for name, v in (("radius", radius), ("omega", omega), ("climb_rate", climb_rate), ("phase", phase)):
             if not np.isfinite(v):
@@ -569,9 +572,9 @@ class StraightLine(Trajectory):
 
     def __init__(
         self,
-        start: Sequence[float],
-        velocity: Sequence[float],
-        attitude: Attitude | Sequence[float] | None = None,
+        start: FloatSeq,
+        velocity: FloatSeq,
+        attitude: Attitude | FloatSeq | None = None,
     ) -> None:
         self.start = _vec(start, 3, "line start")
         self.velocity = _vec(velocity, 3, "line velocity")
@@ -599,9 +602,9 @@ class WaypointSpline(Trajectory):
 
     def __init__(
         self,
-        times: Sequence[float],
-        points: Sequence[Sequence[float]],
-        attitude: Attitude | Sequence[float] | None = None,
+        times: FloatSeq,
+        points: Sequence[FloatSeq] | np.ndarray,
+        attitude: Attitude | FloatSeq | None = None,
     ) -> None:
         from scipy.interpolate import CubicSpline
 
@@ -661,7 +664,7 @@ class AnalyticTrajectory(Trajectory):
         position: Callable[[float], Sequence[float]],
         velocity: Callable[[float], Sequence[float]],
         acceleration: Callable[[float], Sequence[float]],
-        attitude: Attitude | Sequence[float] | None = None,
+        attitude: Attitude | FloatSeq | None = None,
         check_span: tuple[float, float] = (0.0, 100.0),
         check_points: int = 2001,
     ) -> None:

@@ -61,8 +61,8 @@ def _attitude_q(euler_deg: list[float] | None, quaternion: list[float] | None) -
 
 
 class _OneAttitude(_Strict):
-    euler_deg: Vec3 | None = Field(None, description="ZYX Euler angles phi, theta, psi (deg)")
-    quaternion: Vec4 | None = Field(None, description="unit quaternion, scalar first")
+    euler_deg: Vec3 | None = Field(default=None, description="ZYX Euler angles phi, theta, psi (deg)")
+    quaternion: Vec4 | None = Field(default=None, description="unit quaternion, scalar first")
 
     @model_validator(mode="after")
     def _one(self) -> _OneAttitude:
@@ -77,21 +77,21 @@ class _OneAttitude(_Strict):
 class PlantScale(_Strict):
     """Multipliers of the vehicle file's parameters (model error studies)."""
 
-    mass: float = Field(1.0, gt=0, description="mass, inertia, W and B")
-    added_mass: float = Field(1.0, gt=0)
-    linear_damping: float = Field(1.0, ge=0)
-    quadratic_damping: float = Field(1.0, ge=0)
+    mass: float = Field(default=1.0, gt=0, description="mass, inertia, W and B")
+    added_mass: float = Field(default=1.0, gt=0)
+    linear_damping: float = Field(default=1.0, ge=0)
+    quadratic_damping: float = Field(default=1.0, ge=0)
 
 
 class VehicleSection(_Strict):
     """The plant: a vehicle file and the model terms to keep."""
 
-    name: str = Field("bandara", description="shipped vehicle name or a path (relative to the scenario)")
+    name: str = Field(default="bandara", description="shipped vehicle or a path (relative to the scenario)")
     added_mass: Literal["file", "diagonal"] = "file"
     rigid_coriolis: bool = True
     added_coriolis: bool = True
     restoring: bool = True
-    scale: PlantScale = PlantScale()
+    scale: PlantScale = Field(default_factory=PlantScale)
 
     def build(self, base_dir: Path | None) -> Any:
         """The :class:`~auvkit.model.Vehicle`."""
@@ -129,7 +129,7 @@ class AttitudeSection(_OneAttitude):
     axis: Vec3 = [0.0, 1.0, 0.0]
     rate_deg_s: float = 0.0
     amplitude_deg: float = 0.0
-    frequency: float = Field(0.0, description="rad/s")
+    frequency: float = Field(default=0.0, description="rad/s")
 
     def build(self) -> Any:
         """An :class:`~auvkit.guidance.Attitude`."""
@@ -144,7 +144,7 @@ class AttitudeSection(_OneAttitude):
 
 
 class _Traj(_Strict):
-    attitude: AttitudeSection = AttitudeSection()
+    attitude: AttitudeSection = Field(default_factory=AttitudeSection)
 
 
 class CircleTrajectory(_Traj):
@@ -322,11 +322,11 @@ class TermsSection(_Strict):
 class NoiseSection(_Strict):
     """Measurement noise the controller sees (standard deviations)."""
 
-    position: float = Field(0.0, ge=0, description="m")
-    attitude_deg: float = Field(0.0, ge=0)
-    velocity: float = Field(0.0, ge=0, description="m/s")
-    rate_deg_s: float = Field(0.0, ge=0)
-    sample_time: float = Field(0.1, gt=0, description="s")
+    position: float = Field(default=0.0, ge=0, description="m")
+    attitude_deg: float = Field(default=0.0, ge=0)
+    velocity: float = Field(default=0.0, ge=0, description="m/s")
+    rate_deg_s: float = Field(default=0.0, ge=0)
+    sample_time: float = Field(default=0.1, gt=0, description="s")
     seed: int = 0
 
 
@@ -341,14 +341,14 @@ class ControllerSection(_Strict):
     gamma: list[float] | float = 0.0
     terms: TermsSection | None = None
     nominal: VehicleSection | None = Field(
-        None, description="the controller's model; default the plant's file"
+        default=None, description="the controller's model; default the plant's file"
     )
-    theta0_scale: float = Field(1.0, gt=0, description="theta_hat(0) = scale * nominal parameters")
+    theta0_scale: float = Field(default=1.0, gt=0, description="theta_hat(0) = scale * nominal parameters")
     theta0: list[float] | None = None
     projection: bool = True
-    dead_zone: float = Field(0.0, ge=0)
-    sigma: float = Field(0.0, ge=0)
-    tau_max: list[float] | None = Field(None, description="N, N m per controlled DOF (actuator limits)")
+    dead_zone: float = Field(default=0.0, ge=0)
+    sigma: float = Field(default=0.0, ge=0)
+    tau_max: list[float] | None = Field(default=None, description="N, N m per controlled DOF (limits)")
     noise: NoiseSection | None = None
 
     @model_validator(mode="after")
@@ -368,7 +368,7 @@ class ControllerSection(_Strict):
 class InitialSection(_OneAttitude):
     """Initial plant state (and where the controller starts)."""
 
-    on_trajectory: bool = Field(False, description="start exactly on the reference at t0")
+    on_trajectory: bool = Field(default=False, description="start exactly on the reference at t0")
     position: Vec3 = [0.0, 0.0, 0.0]
     velocity: Vec6 = [0.0] * 6
 
@@ -377,13 +377,13 @@ class SimulationSection(_Strict):
     """Run settings."""
 
     duration: float = Field(gt=0, description="s")
-    dt: float = Field(0.01, gt=0, description="s, the RK4 step")
+    dt: float = Field(default=0.01, gt=0, description="s, the RK4 step")
     t0: float = 0.0
     method: str = "rk4"
     engine: Literal["auto", "compiled", "python"] = "auto"
     sampled: bool = False
-    max_speed: float | None = Field(None, gt=0, description="divergence bound, m/s")
-    max_rate: float | None = Field(None, gt=0, description="divergence bound, rad/s")
+    max_speed: float | None = Field(default=None, gt=0, description="divergence bound, m/s")
+    max_rate: float | None = Field(default=None, gt=0, description="divergence bound, rad/s")
 
     @model_validator(mode="after")
     def _steps(self) -> SimulationSection:
@@ -431,12 +431,12 @@ class Scenario(_Strict):
 
     name: str = "scenario"
     description: str = ""
-    vehicle: VehicleSection = VehicleSection()
+    vehicle: VehicleSection = Field(default_factory=VehicleSection)
     trajectory: TrajectoryConfig
     controller: ControllerSection
-    initial: InitialSection = InitialSection()
+    initial: InitialSection = Field(default_factory=InitialSection)
     simulation: SimulationSection
-    environment: EnvironmentSection = EnvironmentSection()
+    environment: EnvironmentSection = Field(default_factory=EnvironmentSection)
     actuator: ActuatorSection | None = None
 
     def build(self, base_dir: Path | None = None, source: str = "<scenario>") -> BuiltScenario:
@@ -460,7 +460,7 @@ class Scenario(_Strict):
         plant = self.vehicle.build(base_dir)
         nominal_sec = self.controller.nominal
         if nominal_sec is None:
-            nominal_sec = self.vehicle.model_copy(update={"scale": PlantScale()})
+            nominal_sec = self.vehicle.model_copy(update={"scale": PlantScale.model_validate({})})
         nominal = nominal_sec.build(base_dir)
         reference = self.trajectory.build()
         c = self.controller
