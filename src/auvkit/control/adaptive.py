@@ -484,7 +484,7 @@ class AdaptiveTrackingController(Controller):
         nz = 13 + self.n_states
         ref_off = ak.H_TERMS + ak.TW * npar
         work = ref_off + ref_data.shape[0]
-        noise_off = work + ak.N_WORK_FIXED + nz + npar
+        noise_off = work + ak.N_WORK_FIXED + nz + 2 * npar
         n_noise = 0 if self._noise is None else self._noise.shape[0]
         cp = np.zeros(noise_off + n_noise)
         if self._noise is not None:

@@ -97,7 +97,7 @@ W_T = 104  # time of the cached evaluation
 W_VALID = 105  # 1.0: the cache holds (W_T, W_Z)
 W_ZM = 106  # the measured plant state (13), when there is measurement noise
 W_SE = 119  # s as seen by the adaptation (6): s, with saturated DOFs zeroed when freezing
-W_Z = 125  # copy of z (NZ), then Phi^T s (NPAR)
+W_Z = 125  # copy of z (NZ), then Phi^T s (NPAR), then theta_hat' (NPAR)
 N_WORK_FIXED = 125
 
 # measurement-noise table at cp[H_NOISE]: n samples, sample time, start time, then n rows of
@@ -420,6 +420,30 @@ def _terms(z, cp, w, npar, ndof, adapt, a_off, b_off, v_arr, v_off, phis, do_tau
 
 
 @njit(cache=True, inline="always")
+def _rates(z, cp, w, npar, ndof, phis):  # pragma: no cover - compiled
+    """theta_hat' into the workspace after Phi^T s: dead zone, sigma-modification, projection."""
+    snorm = 0.0
+    for d in range(ndof):
+        i = int(cp[H_DOFS + d])
+        snorm += cp[w + W_S + i] * cp[w + W_S + i]
+    frozen = math.sqrt(snorm) <= cp[H_DEADZONE]
+    sigma = cp[H_SIGMA]
+    proj = cp[H_PROJ] != 0.0
+    o = phis + npar
+    for k in range(npar):
+        tb = H_TERMS + TW * k
+        th = z[13 + k]
+        if frozen:
+            rate = 0.0
+        else:
+            rate = -cp[tb + T_GAMMA] * (cp[phis + k] + sigma * (th - cp[tb + T_THETA0]))
+        if proj:
+            if (th <= cp[tb + T_LO] and rate < 0.0) or (th >= cp[tb + T_HI] and rate > 0.0):
+                rate = 0.0
+        cp[o + k] = rate
+
+
+@njit(cache=True, inline="always")
 def _evaluate(t, z, cp, w):  # pragma: no cover - compiled
     """tau before saturation and Phi^T s into the workspace; remember (t, z)."""
     if cp[H_NOISE] != 0.0:
@@ -462,6 +486,8 @@ def _evaluate(t, z, cp, w):  # pragma: no cover - compiled
                 frozen = True
         if frozen:
             _terms(z, cp, w, npar, ndof, adapt, a_off, b_off, v_arr, v_off, phis, False)
+    if adapt:
+        _rates(z, cp, w, npar, ndof, phis)
     cp[w + W_T] = t
     for j in range(nz):
         cp[w + W_Z + j] = z[j]
@@ -507,26 +533,9 @@ def adaptive_derivative(t, z, cp, dxc):  # pragma: no cover - compiled
     if npar == 0:
         return
     w = _ensure(t, z, cp)
-    nz = int(cp[H_NZ])
-    ndof = int(cp[H_NDOF])
-    snorm = 0.0
-    for d in range(ndof):
-        i = int(cp[H_DOFS + d])
-        snorm += cp[w + W_S + i] * cp[w + W_S + i]
-    frozen = math.sqrt(snorm) <= cp[H_DEADZONE]
-    sigma = cp[H_SIGMA]
-    proj = cp[H_PROJ] != 0.0
+    o = w + W_Z + int(cp[H_NZ]) + npar
     for k in range(npar):
-        tb = H_TERMS + TW * k
-        th = z[13 + k]
-        if frozen:
-            rate = 0.0
-        else:
-            rate = -cp[tb + T_GAMMA] * (cp[w + W_Z + nz + k] + sigma * (th - cp[tb + T_THETA0]))
-        if proj:
-            if (th <= cp[tb + T_LO] and rate < 0.0) or (th >= cp[tb + T_HI] and rate > 0.0):
-                rate = 0.0
-        dxc[k] = rate
+        dxc[k] = cp[o + k]
 
 
 @njit(cache=True)
