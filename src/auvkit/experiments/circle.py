@@ -505,10 +505,16 @@ def run(out_dir: Path, progress: Progress | None = None) -> ExperimentOutput:
     def near(value: float, paper: float) -> bool:
         return bool(np.isfinite(value) and abs(value - paper) <= 0.25 * paper)
 
-    why = (
-        "the paper states neither the initial state nor theta_hat(0); from auvkit's start (5 m and "
-        "45 deg off, theta_hat(0) = theta/2) the Table 6 gains converge much faster"
-    )
+    def why(value: float, paper: float) -> str:
+        if not np.isfinite(value):
+            return "it never settled within the run"
+        pace = "faster" if value < paper else "slower"
+        return (
+            f"holds when within 25% of the paper's value; auvkit's is {value / paper:.2g} x the paper's "
+            f"({pace}); the paper states neither the initial state nor theta_hat(0), and auvkit starts "
+            "5 m and 45 deg off with theta_hat(0) = theta / 2"
+        )
+
     out.claims += [
         Claim(
             NAME,
@@ -517,7 +523,7 @@ def run(out_dir: Path, progress: Progress | None = None) -> ExperimentOutput:
             _fmt_time(m.t_track),
             near(m.t_track, 95.0),
             f"tracking: |p - p_d| < {POS_TOL * 100:.0f} cm and attitude error < "
-            f"{ATT_TOL:g} deg from then on; {why}",
+            f"{ATT_TOL:g} deg from then on; {why(m.t_track, 95.0)}",
             m.t_track,
             "s",
         ),
@@ -528,7 +534,7 @@ def run(out_dir: Path, progress: Progress | None = None) -> ExperimentOutput:
             _fmt_time(m.t_velocity),
             near(m.t_velocity, 85.0),
             f"settled: NED velocity error < {VEL_TOL} m/s and rate error < "
-            f"{RATE_TOL} deg/s from then on; {why}",
+            f"{RATE_TOL} deg/s from then on; {why(m.t_velocity, 85.0)}",
             m.t_velocity,
             "s",
         ),
@@ -538,8 +544,8 @@ def run(out_dir: Path, progress: Progress | None = None) -> ExperimentOutput:
             "~30 s",
             _fmt_time(m.t_torque_zero),
             near(m.t_torque_zero, 30.0),
-            f"|M|, |N| < {TORQUE_TOL} N m from then on; on this circle q_d = "
-            "r_d = 0, so once the attitude error is gone nothing demands a torque",
+            f"|M|, |N| < {TORQUE_TOL} N m from then on; on this circle q_d = r_d = 0, so once the "
+            f"attitude error is gone nothing demands a torque; {why(m.t_torque_zero, 30.0)}",
             m.t_torque_zero,
             "s",
         ),
