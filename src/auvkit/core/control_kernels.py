@@ -15,11 +15,12 @@ Kinds:
 
 from __future__ import annotations
 
+import math
+
 from numba import njit
 
 from auvkit.core.adaptive_kernels import adaptive_derivative, adaptive_output, adaptive_signals
 from auvkit.core.dynamics import generalized_forces  # noqa: F401  (re-exported for kernels)
-from auvkit.core.kinematics import quat_error, quat_to_rot
 
 CONSTANT = 0
 PD = 1
@@ -37,31 +38,55 @@ PD_N = 28
 
 @njit(cache=True)
 def _pd_output(z, cp, tau, s):  # pragma: no cover - compiled
-    R = s[0:9].reshape((3, 3))
-    quat_to_rot(z[3:7], R)
-    e = s[21:25]
-    quat_error(cp[PD_QUAT : PD_QUAT + 4], z[3:7], e)
+    """PD wrench on scalars (no array views: this runs four times per RK4 step)."""
+    n = math.sqrt(z[3] * z[3] + z[4] * z[4] + z[5] * z[5] + z[6] * z[6])
+    q0 = z[3] / n
+    q1 = z[4] / n
+    q2 = z[5] / n
+    q3 = z[6] / n
+    # R = R_b^n(q): only R^T (p - p_d) and the third row (restoring) are needed
+    r00 = 1.0 - 2.0 * (q2 * q2 + q3 * q3)
+    r01 = 2.0 * (q1 * q2 - q3 * q0)
+    r02 = 2.0 * (q1 * q3 + q2 * q0)
+    r10 = 2.0 * (q1 * q2 + q3 * q0)
+    r11 = 1.0 - 2.0 * (q1 * q1 + q3 * q3)
+    r12 = 2.0 * (q2 * q3 - q1 * q0)
+    r20 = 2.0 * (q1 * q3 - q2 * q0)
+    r21 = 2.0 * (q2 * q3 + q1 * q0)
+    r22 = 1.0 - 2.0 * (q1 * q1 + q2 * q2)
     d0 = z[0] - cp[PD_POS]
     d1 = z[1] - cp[PD_POS + 1]
     d2 = z[2] - cp[PD_POS + 2]
-    for i in range(3):
-        eb = R[0, i] * d0 + R[1, i] * d1 + R[2, i] * d2  # R^T (p - p_d)
-        tau[i] = -cp[PD_KP + i] * eb - cp[PD_KD + i] * z[7 + i]
-        tau[3 + i] = -cp[PD_KP + 3 + i] * e[1 + i] - cp[PD_KD + 3 + i] * z[10 + i]
+    # q_e = conj(q_d) * q, scalar part made non-negative (see kinematics.quat_error)
+    a0 = cp[PD_QUAT]
+    a1 = -cp[PD_QUAT + 1]
+    a2 = -cp[PD_QUAT + 2]
+    a3 = -cp[PD_QUAT + 3]
+    e0 = a0 * z[3] - a1 * z[4] - a2 * z[5] - a3 * z[6]
+    e1 = a0 * z[4] + a1 * z[3] + a2 * z[6] - a3 * z[5]
+    e2 = a0 * z[5] - a1 * z[6] + a2 * z[3] + a3 * z[4]
+    e3 = a0 * z[6] + a1 * z[5] - a2 * z[4] + a3 * z[3]
+    if e0 < 0.0:
+        e1 = -e1
+        e2 = -e2
+        e3 = -e3
+    tau[0] = -cp[PD_KP] * (r00 * d0 + r10 * d1 + r20 * d2) - cp[PD_KD] * z[7]
+    tau[1] = -cp[PD_KP + 1] * (r01 * d0 + r11 * d1 + r21 * d2) - cp[PD_KD + 1] * z[8]
+    tau[2] = -cp[PD_KP + 2] * (r02 * d0 + r12 * d1 + r22 * d2) - cp[PD_KD + 2] * z[9]
+    tau[3] = -cp[PD_KP + 3] * e1 - cp[PD_KD + 3] * z[10]
+    tau[4] = -cp[PD_KP + 4] * e2 - cp[PD_KD + 4] * z[11]
+    tau[5] = -cp[PD_KP + 5] * e3 - cp[PD_KD + 5] * z[12]
     if cp[PD_GCOMP] != 0.0:
         Wt = cp[PD_REST]
         Bt = cp[PD_REST + 1]
-        k0 = R[2, 0]
-        k1 = R[2, 1]
-        k2 = R[2, 2]
         xg = cp[PD_REST + 2]
         yg = cp[PD_REST + 3]
         zg = cp[PD_REST + 4]
         xb = cp[PD_REST + 5]
         yb = cp[PD_REST + 6]
         zb = cp[PD_REST + 7]
-        fg0, fg1, fg2 = Wt * k0, Wt * k1, Wt * k2
-        fb0, fb1, fb2 = -Bt * k0, -Bt * k1, -Bt * k2
+        fg0, fg1, fg2 = Wt * r20, Wt * r21, Wt * r22
+        fb0, fb1, fb2 = -Bt * r20, -Bt * r21, -Bt * r22
         # tau += g(q) = -[f_g + f_b; r_g x f_g + r_b x f_b]
         tau[0] -= fg0 + fb0
         tau[1] -= fg1 + fb1
