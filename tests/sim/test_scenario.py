@@ -81,7 +81,7 @@ def test_on_trajectory_start_current_and_noise_sections(tmp_path):
     ("old", "new", "match"),
     [
         ("kd = [10.0, 15.0, 40.0, 10.0, 10.0]", "kd = [10.0, 15.0]", r"controller: kd needs 5 values"),
-        ("dt = 0.01 ", "dt = -0.01 ", r"simulation.dt: Input should be greater than 0"),
+        ("\ndt = 0.01 ", "\ndt = -0.01 ", r"simulation.dt: Input should be greater than 0"),
         ("radius = 5.0", "radius = 5.0\nspeed = 3", r"trajectory.circle.speed: unknown key"),
         (
             'type = "circle"',
