@@ -8,6 +8,8 @@ controller would). Logging stores the values at the grid points into preallocate
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit
 
@@ -15,20 +17,31 @@ from auvkit.core import layout as L
 from auvkit.core.actuator_kernels import actuate
 from auvkit.core.control_kernels import control_derivative, control_output, control_signals
 from auvkit.core.dynamics import N_SCRATCH, plant_rhs, state_is_sane
-from auvkit.core.kinematics import quat_normalize
 
 
 @njit(cache=True)
 def closed_loop_rhs(t, z, p, kind, cp, akind, ap, zdot, tau_cmd, tau, forces, s, hold):  # pragma: no cover
     """z' of the closed loop; ``tau_cmd``/``tau``/``forces`` receive the stage's values.
 
-    When ``hold`` is true, ``tau_cmd`` is taken as given (sampled control).
+    When ``hold`` is true, ``tau_cmd`` is taken as given (sampled control). The plant reads
+    and writes only the first 13 entries of ``z``/``zdot``, so no views are made for it
+    (array views cost reference counting in the hot loop).
     """
     if not hold:
         control_output(kind, t, z, cp, tau_cmd, s)
     actuate(akind, t, ap, tau_cmd, tau, forces)
-    plant_rhs(z[: L.N_STATE], tau, p, zdot[: L.N_STATE], s)
-    control_derivative(kind, t, z, cp, zdot[L.N_STATE :], s)
+    plant_rhs(z, tau, p, zdot, s)
+    if z.shape[0] > L.N_STATE:
+        control_derivative(kind, t, z, cp, zdot[L.N_STATE :], s)
+
+
+@njit(cache=True)
+def _quat_normalize_at(z):  # pragma: no cover - compiled
+    n = math.sqrt(z[3] * z[3] + z[4] * z[4] + z[5] * z[5] + z[6] * z[6])
+    z[3] /= n
+    z[4] /= n
+    z[5] /= n
+    z[6] /= n
 
 
 @njit(cache=True)
@@ -43,43 +56,52 @@ def run_closed_loop(
     """
     nz = z0.shape[0]
     nf = f_out.shape[1]
-    k = np.empty((4, nz))
+    nsig = sig_out.shape[1]
+    k1 = np.empty(nz)
+    k2 = np.empty(nz)
+    k3 = np.empty(nz)
+    k4 = np.empty(nz)
+    z = z0.copy()
     zt = np.empty(nz)
     s = np.empty(N_SCRATCH)
     tc = np.empty(6)
     ta = np.empty(6)
     ff = np.empty(nf)
-    z_out[0] = z0
+    sg = np.empty(nsig)
+    half = 0.5 * dt
+    h6 = dt / 6.0
     for i in range(n_steps + 1):
         t = t0 + i * dt
-        z = z_out[i]
+        for j in range(nz):
+            z_out[i, j] = z[j]
         # stage 1 at the grid point: also the logged values
-        closed_loop_rhs(t, z, p, kind, cp, akind, ap, k[0], tc, ta, ff, s, False)
+        closed_loop_rhs(t, z, p, kind, cp, akind, ap, k1, tc, ta, ff, s, False)
         for j in range(6):
             tau_cmd_out[i, j] = tc[j]
             tau_out[i, j] = ta[j]
         for j in range(nf):
             f_out[i, j] = ff[j]
-        control_signals(kind, t, z, cp, sig_out[i], s)
-        if not state_is_sane(z[: L.N_STATE], max_speed, max_rate):
+        if nsig > 0:
+            control_signals(kind, t, z, cp, sg, s)
+            for j in range(nsig):
+                sig_out[i, j] = sg[j]
+        if not state_is_sane(z, max_speed, max_rate):
             return i + 1
         for j in range(6):
-            if not np.isfinite(tc[j]):
+            if not math.isfinite(tc[j]):
                 return i + 1
         if i == n_steps:
             break
         for j in range(nz):
-            zt[j] = z[j] + 0.5 * dt * k[0, j]
-        closed_loop_rhs(t + 0.5 * dt, zt, p, kind, cp, akind, ap, k[1], tc, ta, ff, s, sampled)
+            zt[j] = z[j] + half * k1[j]
+        closed_loop_rhs(t + half, zt, p, kind, cp, akind, ap, k2, tc, ta, ff, s, sampled)
         for j in range(nz):
-            zt[j] = z[j] + 0.5 * dt * k[1, j]
-        closed_loop_rhs(t + 0.5 * dt, zt, p, kind, cp, akind, ap, k[2], tc, ta, ff, s, sampled)
+            zt[j] = z[j] + half * k2[j]
+        closed_loop_rhs(t + half, zt, p, kind, cp, akind, ap, k3, tc, ta, ff, s, sampled)
         for j in range(nz):
-            zt[j] = z[j] + dt * k[2, j]
-        closed_loop_rhs(t + dt, zt, p, kind, cp, akind, ap, k[3], tc, ta, ff, s, sampled)
-        zn = z_out[i + 1]
-        h6 = dt / 6.0
+            zt[j] = z[j] + dt * k3[j]
+        closed_loop_rhs(t + dt, zt, p, kind, cp, akind, ap, k4, tc, ta, ff, s, sampled)
         for j in range(nz):
-            zn[j] = z[j] + h6 * (k[0, j] + 2.0 * k[1, j] + 2.0 * k[2, j] + k[3, j])
-        quat_normalize(zn[3:7])
+            z[j] = z[j] + h6 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+        _quat_normalize_at(z)
     return n_steps + 1
