@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import dataclasses
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -16,26 +15,6 @@ settings.register_profile(
     "auvkit", deadline=None, suppress_health_check=[HealthCheck.too_slow]
 )
 settings.load_profile("auvkit")
-
-
-def pytest_sessionstart(session: pytest.Session) -> None:
-    """Drop numba cache files older than the newest source in ``auvkit/core``.
-
-    Numba's on-disk cache checks only the source file of the cached function itself: a kernel
-    in ``closed_loop.py`` (or ``studies/batch.py``) that calls ``plant_rhs`` keeps the old
-    ``plant_rhs`` after ``dynamics.py`` changes. Tests must never run stale compiled code, so
-    any cache saved before the latest edit of a core module is removed (it is rebuilt on use).
-    """
-    import auvkit
-
-    root = Path(auvkit.__file__).parent
-    newest = max(f.stat().st_mtime for f in (root / "core").glob("*.py"))
-    for cache in [*root.rglob("*.nbi"), *root.rglob("*.nbc")]:
-        try:
-            if cache.stat().st_mtime < newest:
-                cache.unlink()
-        except OSError:  # another process removed or rewrote it meanwhile
-            pass
 
 
 @pytest.fixture(scope="session")

@@ -4,7 +4,12 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
+from auvkit import _numba_cache
+
 __version__ = "0.1.0"
+
+# before any kernel module is compiled or loaded from the cache (see auvkit/_numba_cache.py)
+_numba_cache.configure()
 
 __all__ = ["ModelOptions", "Vehicle", "__version__", "list_vehicles", "load_vehicle"]
 
