@@ -103,13 +103,29 @@ def run_reproduction(out: Path, names: list[str], quiet: bool) -> dict[str, Any]
     return summary
 
 
+def _is_paper_claim(claim: dict[str, Any]) -> bool:
+    """True for rows that compare with something the paper states (not auvkit's extra studies)."""
+    paper = str(claim["paper"]).strip().lower()
+    return bool(paper) and not paper.startswith(("not ", "-"))
+
+
+def _short(text: str, n: int = 64) -> str:
+    text = " ".join(str(text).split())
+    return text if len(text) <= n else text[: n - 1] + "…"
+
+
 def _claims_table(claims: list[dict[str, Any]]) -> Table:
+    """One row per paper claim: the paper's value, auvkit's, and whether it holds."""
     table = Table(
         "experiment", "claim", "paper", "auvkit", "holds", title="The paper's claims against auvkit"
     )
     for c in claims:
+        if not _is_paper_claim(c):
+            continue
         holds = {True: "[green]yes", False: "[red]no", None: "n/a"}[c["holds"]]
-        table.add_row(c["experiment"], c["name"], c["paper"], c["auvkit"], holds)
+        table.add_row(
+            c["experiment"], _short(c["name"], 48), _short(c["paper"], 36), _short(c["auvkit"]), holds
+        )
     return table
 
 
@@ -126,6 +142,10 @@ def reproduce_cmd(
         fail(f"unknown experiment(s) {', '.join(unknown)}; known: {', '.join(EXPERIMENTS)}")
     summary = run_reproduction(out, names, quiet)
     console.print(_claims_table(summary["claims"]))
+    extra = sum(not _is_paper_claim(c) for c in summary["claims"])
+    console.print(
+        f"{extra} more rows on auvkit's own studies (failures, orbiting, LOS, ...) are in the report"
+    )
     console.print(
         f"wrote {out / 'report.html'}, {out / 'summary.json'} and {len(summary['experiments'])} experiments' "
         f"figures and runs in {summary['wall_time_s']:.1f} s"
