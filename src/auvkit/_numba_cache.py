@@ -52,5 +52,5 @@ def configure() -> Path | None:
     if "numba" in sys.modules:  # numba already imported: its config was read already
         from numba.core import config
 
-        config.CACHE_DIR = str(folder)
+        config.CACHE_DIR = str(folder)  # type: ignore[attr-defined]
     return folder

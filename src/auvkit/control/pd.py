@@ -9,6 +9,7 @@ axis (Fossen 2021, sec. 12.x); it is the foundation's compiled closed-loop test 
 from __future__ import annotations
 
 import numpy as np
+import numpy.typing as npt
 
 from auvkit.core import control_kernels as ck
 from auvkit.model.kinematics import quat_conj, quat_mul, quat_to_rot
@@ -39,8 +40,8 @@ class PoseHoldPD(Controller):
         self,
         kp: np.ndarray,
         kd: np.ndarray,
-        position: np.ndarray | list[float] = (0.0, 0.0, 0.0),
-        quaternion: np.ndarray | list[float] = (1.0, 0.0, 0.0, 0.0),
+        position: npt.ArrayLike = (0.0, 0.0, 0.0),
+        quaternion: npt.ArrayLike = (1.0, 0.0, 0.0, 0.0),
         vehicle: Vehicle | None = None,
     ) -> None:
         self.kp = np.asarray(kp, dtype=float).reshape(6)

@@ -64,7 +64,7 @@ def result_to_dataset(result: SimulationResult, attrs: dict[str, Any] | None = N
     for name, values in result.signals.items():
         add(f"signal_{name}", values, "1", f"controller signal {name}")
     ds = xr.Dataset(data, coords={"time": ("time", t, {"units": "s", "long_name": "simulation time"})})
-    meta = {
+    meta: dict[str, str | int | float] = {
         "title": "auvkit simulation result",
         "status": result.status,
         "message": result.message,

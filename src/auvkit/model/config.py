@@ -220,12 +220,12 @@ class VehicleConfig(_Strict):
 
     name: str = Field(min_length=1)
     description: str = ""
-    environment: EnvironmentConfig = Field(default_factory=EnvironmentConfig)
+    environment: EnvironmentConfig = Field(default_factory=lambda: EnvironmentConfig())
     rigid_body: RigidBodyConfig
     added_mass: AddedMassConfig
     damping: DampingConfig
     thrusters: list[ThrusterConfig] = Field(default_factory=list)
-    operating: OperatingConfig = Field(default_factory=lambda: OperatingConfig(max_speed=1.0))
+    operating: OperatingConfig = Field(default_factory=lambda: OperatingConfig(max_speed=1.0, min_speed=0.0))
 
     @model_validator(mode="after")
     def _total_mass_spd(self) -> VehicleConfig:

@@ -11,6 +11,7 @@ from dataclasses import dataclass, field, replace
 from functools import cached_property
 
 import numpy as np
+import numpy.typing as npt
 
 from auvkit.core import layout as L
 from auvkit.model.kinematics import quat_to_rot, rot_zyx, skew
@@ -157,11 +158,11 @@ class Vehicle:
         self,
         eta: np.ndarray,
         nu: np.ndarray,
-        tau: np.ndarray,
-        current: np.ndarray | None = None,
+        tau: npt.ArrayLike,
+        current: npt.ArrayLike | None = None,
         *,
-        current_rate: np.ndarray | None = None,
-        tau_e: np.ndarray | None = None,
+        current_rate: npt.ArrayLike | None = None,
+        tau_e: npt.ArrayLike | None = None,
     ) -> np.ndarray:
         """nu' from eq. (4) with an ocean current acting through nu_r = nu - nu_c.
 
@@ -239,7 +240,7 @@ class Vehicle:
             quadratic_damping=_scale(self.quadratic_damping, quadratic_damping),
         )
 
-    def params(self, current: np.ndarray | None = None, tau_e: np.ndarray | None = None) -> np.ndarray:
+    def params(self, current: npt.ArrayLike | None = None, tau_e: npt.ArrayLike | None = None) -> np.ndarray:
         """The flat parameter vector of the compiled core (layout in :mod:`auvkit.core.layout`).
 
         ``current`` is a constant NED current (m/s), ``tau_e`` a constant disturbance wrench.

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import numpy.typing as npt
 
 from auvkit.core import layout as L
 from auvkit.errors import ConfigError
@@ -12,9 +13,9 @@ __all__ = ["make_state"]
 
 
 def make_state(
-    position: np.ndarray | list[float] = (0.0, 0.0, 0.0),
-    attitude: np.ndarray | list[float] = (0.0, 0.0, 0.0),
-    velocity: np.ndarray | list[float] = (0.0,) * 6,
+    position: npt.ArrayLike = (0.0, 0.0, 0.0),
+    attitude: npt.ArrayLike = (0.0, 0.0, 0.0),
+    velocity: npt.ArrayLike = (0.0,) * 6,
 ) -> np.ndarray:
     """Plant state from NED position (m), attitude and body velocity nu (m/s, rad/s).
 
