@@ -188,7 +188,8 @@ import auvkit.core.layout, auvkit.core.kinematics, auvkit.core.dynamics
 import auvkit.core.control_kernels, auvkit.core.actuator_kernels, auvkit.core.closed_loop
 bad = sorted(m for m in sys.modules
              if m.split(".")[0] in ("matplotlib", "pydantic", "typer", "rich")
-             or m.startswith("auvkit.") and not m.startswith("auvkit.core"))
+             or m.startswith("auvkit.") and not m.startswith("auvkit.core")
+             and m != "auvkit._numba_cache")  # stdlib-only cache setup, run by auvkit/__init__
 print(";".join(bad))
 """
 
