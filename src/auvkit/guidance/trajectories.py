@@ -19,6 +19,7 @@ cubic spline through waypoints, C2), with a :class:`ConstantAttitude` or a
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -164,7 +165,7 @@ class Reference:
         return cls(_vec(position, 3, "reference position"), v_n, a_n, q, nu_a[3:].copy(), nud[3:].copy())
 
 
-class ReferenceProvider:
+class ReferenceProvider(ABC):
     """Anything that gives the controller its reference: ``reference(t, x) -> Reference``.
 
     ``x`` is the plant state (13,), so a guidance law (line of sight, waypoints) can depend on
@@ -172,9 +173,9 @@ class ReferenceProvider:
     core (a vector laid out as in :mod:`auvkit.core.trajectory_kernels`) or None.
     """
 
+    @abstractmethod
     def reference(self, t: float, x: np.ndarray | None = None) -> Reference:
         """The desired state at time t (s)."""
-        raise NotImplementedError  # abstract: subclasses define it
 
     def compiled_data(self) -> np.ndarray | None:
         """Flat data of the compiled twin, or None (Python engine only)."""
@@ -225,16 +226,16 @@ class SetpointReference(ReferenceProvider):
 
 
 # ---- attitude ------------------------------------------------------------------------------
-class Attitude:
+class Attitude(ABC):
     """The attitude part of a trajectory: q_d(t), omega_d(t), omega_d'(t)."""
 
+    @abstractmethod
     def at(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(q_d, omega_d, omega_d') at t."""
-        raise NotImplementedError  # abstract
 
+    @abstractmethod
     def data(self) -> np.ndarray:
         """(kind, 10 parameters) for the compiled twin."""
-        raise NotImplementedError  # abstract
 
 
 class ConstantAttitude(Attitude):
@@ -327,9 +328,9 @@ class Trajectory(ReferenceProvider):
 
     attitude: Attitude
 
+    @abstractmethod
     def position_at(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(p_d, p_d', p_d'') at t (m, m/s, m/s^2, NED)."""
-        raise NotImplementedError  # abstract
 
     def at(self, t: float) -> Reference:
         """The desired state at time t (s)."""
@@ -341,12 +342,15 @@ class Trajectory(ReferenceProvider):
         """Same as :meth:`at` (a trajectory does not depend on the vehicle's state)."""
         return self.at(t)
 
-    def _position_data(self) -> np.ndarray:
-        raise NotImplementedError  # abstract
+    def _position_data(self) -> np.ndarray | None:
+        """(kind, parameters) of the position part for the compiled twin; None: no twin."""
+        return None
 
     def compiled_data(self) -> np.ndarray | None:
-        """Flat data for :func:`auvkit.core.trajectory_kernels.traj_eval`."""
+        """Flat data for :func:`auvkit.core.trajectory_kernels.traj_eval` (None: Python only)."""
         pos = self._position_data()
+        if pos is None:
+            return None
         att = self.attitude.data()
         extra = max(0, pos.shape[0] - 13)
         d = np.zeros(tk.SPLINE_DATA + extra)

@@ -7,6 +7,7 @@ RK4 step. A block that also has a compiled twin in :mod:`auvkit.core` says so th
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -30,7 +31,7 @@ class CompiledSpec:
     params: np.ndarray
 
 
-class Controller:
+class Controller(ABC):
     """A controller block: maps time, plant state x and own state xc to the wrench tau.
 
     ``x`` is the 13-state ``[p_n, q, nu]`` (see :mod:`auvkit.core.layout`). Subclasses
@@ -45,9 +46,9 @@ class Controller:
         """Initial controller state (length ``n_states``)."""
         return np.zeros(self.n_states)
 
+    @abstractmethod
     def output(self, t: float, x: np.ndarray, xc: np.ndarray) -> np.ndarray:
         """Commanded wrench (6,) in N and N m, body frame."""
-        raise NotImplementedError  # abstract: every concrete controller defines it
 
     def derivative(self, t: float, x: np.ndarray, xc: np.ndarray) -> np.ndarray:
         """Rates of the controller states."""
