@@ -20,6 +20,7 @@ def simulate_cmd(
     engine: str = typer.Option(
         None, "--engine", help="override the scenario's engine: auto, compiled, python"
     ),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="print nothing but errors"),
 ) -> None:
     """Simulate a scenario; write NAME.nc (netCDF), NAME-summary.json and the figures into DIR.
 
@@ -65,9 +66,11 @@ def simulate_cmd(
         "files": paths,
     }
     write_text(out / f"{name}-summary.json", json.dumps(summary, indent=2) + "\n")
-    for k, path in paths.items():
-        console.print(f"{k}: {path}")
+    if not quiet:
+        for k, path in paths.items():
+            console.print(f"{k}: {path}")
     if not result.ok:
         err_console.print(f"[bold red]error:[/] {source}: {result.message}", highlight=False, soft_wrap=True)
         raise typer.Exit(EXIT_RUN_FAILED)
-    console.print(f"{name}: {result.t[-1]:.6g} s simulated ({result.meta.get('engine')} engine)")
+    if not quiet:
+        console.print(f"{name}: {result.t[-1]:.6g} s simulated ({result.meta.get('engine')} engine)")
