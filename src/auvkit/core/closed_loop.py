@@ -13,10 +13,37 @@ import math
 import numpy as np
 from numba import njit
 
+from auvkit.core import control_kernels as ck
 from auvkit.core import layout as L
-from auvkit.core.actuator_kernels import actuate
+from auvkit.core.actuator_kernels import IDEAL, actuate
+from auvkit.core.adaptive_kernels import adaptive_derivative, adaptive_output
 from auvkit.core.control_kernels import control_derivative, control_output, control_signals
 from auvkit.core.dynamics import N_SCRATCH, plant_rhs, state_is_sane
+
+
+@njit(cache=True, inline="always")
+def command_and_apply(kind, t, z, cp, akind, ap, tau_cmd, tau, forces, s, hold):  # pragma: no cover
+    """Commanded wrench (unless ``hold``) and applied wrench, with direct paths for the common kinds.
+
+    The dispatchers ``control_output`` and ``actuate`` carry every kind's code; calling them
+    costs about a third of a PD closed-loop step, so CONSTANT, PD and IDEAL are run here
+    directly (the same arithmetic, so results are bit-identical).
+    """
+    if not hold:
+        if kind == ck.CONSTANT:
+            for j in range(6):
+                tau_cmd[j] = cp[j]
+        elif kind == ck.PD:
+            ck.pd_output(z, cp, tau_cmd, s)
+        else:
+            control_output(kind, t, z, cp, tau_cmd, s)
+    if akind == IDEAL:
+        for j in range(6):
+            tau[j] = tau_cmd[j]
+        for j in range(forces.shape[0]):
+            forces[j] = 0.0
+    else:
+        actuate(akind, t, ap, tau_cmd, tau, forces)
 
 
 @njit(cache=True)
@@ -25,14 +52,33 @@ def closed_loop_rhs(t, z, p, kind, cp, akind, ap, zdot, tau_cmd, tau, forces, s,
 
     When ``hold`` is true, ``tau_cmd`` is taken as given (sampled control). The plant reads
     and writes only the first 13 entries of ``z``/``zdot``, so no views are made for it
-    (array views cost reference counting in the hot loop).
+    (array views cost reference counting in the hot loop), and the common kinds are called
+    directly rather than through the dispatchers, whose calls cost about a third of a PD step
+    (same arithmetic: bit-identical results).
     """
     if not hold:
-        control_output(kind, t, z, cp, tau_cmd, s)
-    actuate(akind, t, ap, tau_cmd, tau, forces)
+        if kind == ck.CONSTANT:
+            for j in range(6):
+                tau_cmd[j] = cp[j]
+        elif kind == ck.PD:
+            ck.pd_output(z, cp, tau_cmd, s)
+        elif kind == ck.ADAPTIVE:
+            adaptive_output(t, z, cp, tau_cmd)
+        else:
+            control_output(kind, t, z, cp, tau_cmd, s)
+    if akind == IDEAL:
+        for j in range(6):
+            tau[j] = tau_cmd[j]
+        for j in range(forces.shape[0]):
+            forces[j] = 0.0
+    else:
+        actuate(akind, t, ap, tau_cmd, tau, forces)
     plant_rhs(z, tau, p, zdot, s)
     if z.shape[0] > L.N_STATE:
-        control_derivative(kind, t, z, cp, zdot[L.N_STATE :], s)
+        if kind == ck.ADAPTIVE:
+            adaptive_derivative(t, z, cp, zdot[L.N_STATE :])
+        else:
+            control_derivative(kind, t, z, cp, zdot[L.N_STATE :], s)
 
 
 @njit(cache=True)

@@ -37,7 +37,7 @@ PD_N = 28
 
 
 @njit(cache=True)
-def _pd_output(z, cp, tau, s):  # pragma: no cover - compiled
+def pd_output(z, cp, tau, s):  # pragma: no cover - compiled
     """PD wrench on scalars (no array views: this runs four times per RK4 step)."""
     n = math.sqrt(z[3] * z[3] + z[4] * z[4] + z[5] * z[5] + z[6] * z[6])
     q0 = z[3] / n
@@ -103,7 +103,7 @@ def control_output(kind, t, z, cp, tau, s):  # pragma: no cover - compiled
         for i in range(6):
             tau[i] = cp[i]
     elif kind == PD:
-        _pd_output(z, cp, tau, s)
+        pd_output(z, cp, tau, s)
     elif kind == ADAPTIVE:
         adaptive_output(t, z, cp, tau)
     else:

@@ -28,11 +28,11 @@ from numba import njit, prange
 
 from auvkit.core import layout as L
 from auvkit.core.actuator_kernels import IDEAL as _IDEAL
-from auvkit.core.actuator_kernels import actuate
+from auvkit.core.closed_loop import closed_loop_rhs, command_and_apply
 from auvkit.core.control_kernels import ADAPTIVE as _ADAPTIVE
 from auvkit.core.control_kernels import CONSTANT as _CONSTANT
 from auvkit.core.control_kernels import PD as _PD
-from auvkit.core.control_kernels import control_derivative, control_output, control_signals
+from auvkit.core.control_kernels import control_derivative, control_signals
 from auvkit.core.dynamics import N_SCRATCH, plant_rhs, state_is_sane
 from auvkit.core.kinematics import quat_normalize
 from auvkit.errors import ConfigError
@@ -123,30 +123,12 @@ def _measure(z, noise, nk, zm):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
-def _rhs(
-    t, z, z_x, p, kind, cp, akind, ap, zdot_x, zdot_c, tau_cmd, tau, forces, s, hold
-):  # pragma: no cover
-    """z' of the closed loop: :func:`auvkit.core.closed_loop.closed_loop_rhs` on views made once.
-
-    ``z_x`` is the plant part ``z[:13]``, ``zdot_x`` and ``zdot_c`` the plant and controller
-    parts of z' (views made once per run, not per call).
-    """
-    if not hold:
-        control_output(kind, t, z, cp, tau_cmd, s)
-    actuate(akind, t, ap, tau_cmd, tau, forces)
-    plant_rhs(z_x, tau, p, zdot_x, s)
-    control_derivative(kind, t, z, cp, zdot_c, s)
-
-
-@njit(cache=True, nogil=True)
 def _rhs_noisy(
     t, z, z_x, zm, p, kind, cp, akind, ap, zdot_x, zdot_c, tau_cmd, tau, forces, s, hold, noise, nk
 ):  # pragma: no cover
-    """:func:`_rhs` with a measured state: the controller sees ``zm`` (written here), the plant ``z``."""
+    """The closed loop's z' with a measured state: the controller sees ``zm`` (written here)."""
     _measure(z, noise, nk, zm)
-    if not hold:
-        control_output(kind, t, zm, cp, tau_cmd, s)
-    actuate(akind, t, ap, tau_cmd, tau, forces)
+    command_and_apply(kind, t, zm, cp, akind, ap, tau_cmd, tau, forces, s, hold)
     plant_rhs(z_x, tau, p, zdot_x, s)
     control_derivative(kind, t, zm, cp, zdot_c, s)
 
@@ -240,7 +222,7 @@ def run_one(
         if noisy:
             _rhs_noisy(t, z, z_x, zm, p, kind, cp, akind, ap, k0x, k0c, tc, ta, ff, s, False, noise, nk)
         else:
-            _rhs(t, z, z_x, p, kind, cp, akind, ap, k0x, k0c, tc, ta, ff, s, False)
+            closed_loop_rhs(t, z, p, kind, cp, akind, ap, k0, tc, ta, ff, s, False)
         logged = i % stride == 0
         bad = not state_is_sane(z_x, max_speed, max_rate)
         for j in range(6):
@@ -295,7 +277,7 @@ def run_one(
                 nk,
             )
         else:
-            _rhs(t + 0.5 * dt, zt, zt_x, p, kind, cp, akind, ap, k1x, k1c, tc, ta, ff, s, sampled)
+            closed_loop_rhs(t + 0.5 * dt, zt, p, kind, cp, akind, ap, k1, tc, ta, ff, s, sampled)
         for j in range(nz):
             zt[j] = z[j] + 0.5 * dt * k1[j]
         if noisy:
@@ -320,7 +302,7 @@ def run_one(
                 nk,
             )
         else:
-            _rhs(t + 0.5 * dt, zt, zt_x, p, kind, cp, akind, ap, k2x, k2c, tc, ta, ff, s, sampled)
+            closed_loop_rhs(t + 0.5 * dt, zt, p, kind, cp, akind, ap, k2, tc, ta, ff, s, sampled)
         for j in range(nz):
             zt[j] = z[j] + dt * k2[j]
         if noisy:
@@ -328,7 +310,7 @@ def run_one(
                 t + dt, zt, zt_x, zm, p, kind, cp, akind, ap, k3x, k3c, tc, ta, ff, s, sampled, noise, nk
             )
         else:
-            _rhs(t + dt, zt, zt_x, p, kind, cp, akind, ap, k3x, k3c, tc, ta, ff, s, sampled)
+            closed_loop_rhs(t + dt, zt, p, kind, cp, akind, ap, k3, tc, ta, ff, s, sampled)
         h6 = dt / 6.0
         for j in range(nz):
             zn[j] = z[j] + h6 * (k0[j] + 2.0 * k1[j] + 2.0 * k2[j] + k3[j])
