@@ -55,3 +55,26 @@ def test_report_renders_in_headless_chromium(tmp_path):
     dom = subprocess.run(cmd, capture_output=True, text=True, timeout=90, check=True).stdout
     assert 'data-images-loaded="1"' in dom
     assert 'data-tables="3"' in dom
+
+
+@pytest.mark.parametrize("text", ["{}", "[]", '{"claims": [], "experiments": 5}', '{"claims": [{}], "experiments": []}'])
+def test_malformed_summary_is_one_line_and_writes_nothing(tmp_path, text):
+    (tmp_path / "summary.json").write_text(text)
+    with pytest.raises(ConfigError, match="summary"):
+        build_report(tmp_path)
+    assert not (tmp_path / "report.html").exists()
+
+
+def test_cli_output_folder_that_is_a_file(tmp_path):
+    from typer.testing import CliRunner
+
+    from auvkit.cli.main import app
+
+    afile = tmp_path / "afile"
+    afile.write_text("x")
+    res = CliRunner().invoke(app, ["simulate", "circle", "-o", str(afile), "-q", "--no-figures"])
+    assert res.exit_code == 2
+    assert "exists and is not a folder" in res.output
+    assert "Traceback" not in res.output
+    res = CliRunner().invoke(app, ["report", str(tmp_path)])
+    assert res.exit_code == 2 and "no summary.json" in res.output

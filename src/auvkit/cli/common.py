@@ -44,8 +44,10 @@ def user_errors(func: F) -> F:
             from auvkit.errors import DivergenceError
 
             fail(str(exc), EXIT_RUN_FAILED if isinstance(exc, DivergenceError) else EXIT_BAD_INPUT)
-        except (FileNotFoundError, IsADirectoryError, PermissionError) as exc:
+        except (FileNotFoundError, IsADirectoryError, NotADirectoryError, PermissionError) as exc:
             fail(f"{getattr(exc, 'filename', '') or ''}: {exc.strerror or exc}")
+        except FileExistsError as exc:  # an output folder asked for where a file stands
+            fail(f"{getattr(exc, 'filename', '') or ''}: exists and is not a folder")
         except KeyboardInterrupt:
             fail("interrupted", 130)
 

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import typer
+from rich.markup import escape
 from rich.table import Table
 
 from auvkit.cli.common import console, err_console, print_json, user_errors
@@ -96,7 +97,7 @@ def fit_damping_cmd(
             fits.update(got)
             groups.append((p, got))
     for w in caught:
-        err_console.print(f"[yellow]warning:[/] {w.message}", highlight=False, soft_wrap=True)
+        err_console.print(f"[yellow]warning:[/] {escape(str(w.message))}", highlight=False, soft_wrap=True)
     outputs = []
     if plot is not None:
         from auvkit.hydro.plots import plot_damping_fit, plot_fit_panels

@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import Any
 
 import typer
+from rich.markup import escape
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
@@ -152,7 +153,7 @@ def reproduce_cmd(
     )
     if summary["failures"]:
         for f in summary["failures"]:
-            err_console.print(f"[bold red]error:[/] {f['experiment']}: {f['error']}")
+            err_console.print(f"[bold red]error:[/] {escape(f['experiment'])}: {escape(f['error'])}")
         raise typer.Exit(EXIT_RUN_FAILED)
 
 

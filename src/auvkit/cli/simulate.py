@@ -6,6 +6,7 @@ import json
 from pathlib import Path
 
 import typer
+from rich.markup import escape
 
 from auvkit.cli.common import EXIT_RUN_FAILED, console, err_console, user_errors
 
@@ -70,7 +71,8 @@ def simulate_cmd(
         for k, path in paths.items():
             console.print(f"{k}: {path}")
     if not result.ok:
-        err_console.print(f"[bold red]error:[/] {source}: {result.message}", highlight=False, soft_wrap=True)
+        line = f"[bold red]error:[/] {escape(str(source))}: {escape(result.message)}"
+        err_console.print(line, highlight=False, soft_wrap=True)
         raise typer.Exit(EXIT_RUN_FAILED)
     if not quiet:
         console.print(f"{name}: {result.t[-1]:.6g} s simulated ({result.meta.get('engine')} engine)")

@@ -65,6 +65,28 @@ def check_spd(mat: np.ndarray, what: str, *, semi: bool = False, tol: float = 1e
         raise ValueError(f"{what} is not positive definite (smallest eigenvalue {eig:.6g})")
 
 
+def _quadratic_power_min(dq: np.ndarray, n: int = 20000) -> tuple[float, np.ndarray]:
+    """Smallest damping power nu^T D_q (|nu| nu) over unit velocities.
+
+    The power is cubic in |nu|, so its sign depends on the direction only. The directions are
+    all pairs of axes on a fine circle plus random ones from a fixed seed (deterministic).
+    """
+    dirs = [np.eye(6)]
+    ang = np.linspace(0.0, 2.0 * np.pi, 73)[:-1]
+    for i in range(6):
+        for j in range(i + 1, 6):
+            d = np.zeros((ang.size, 6))
+            d[:, i] = np.cos(ang)
+            d[:, j] = np.sin(ang)
+            dirs.append(d)
+    rnd = np.random.default_rng(0).normal(size=(n, 6))
+    dirs.append(rnd / np.linalg.norm(rnd, axis=1, keepdims=True))
+    nu = np.vstack(dirs)
+    power = np.einsum("ki,ij,kj->k", nu, dq, np.abs(nu) * nu)
+    k = int(np.argmin(power))
+    return float(power[k]), nu[k]
+
+
 class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
@@ -171,6 +193,14 @@ class DampingConfig(_Strict):
             raise ValueError(
                 f"diagonal entry {i} is negative ({mat[i, i]:.4g}): quadratic damping must dissipate"
             )
+        if np.any(mat - np.diag(np.diag(mat))):
+            worst, nu = _quadratic_power_min(mat)
+            if worst < -1e-9 * float(np.max(np.abs(mat))):
+                shown = ", ".join(f"{x:.2f}" for x in nu)
+                raise ValueError(
+                    "quadratic damping is not dissipative: nu^T D_q (|nu| nu) = "
+                    f"{worst:.4g} < 0 for the unit velocity nu = [{shown}]"
+                )
         return v
 
     def linear_array(self) -> np.ndarray:

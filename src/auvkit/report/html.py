@@ -32,9 +32,30 @@ def load_summary(out_dir: str | Path) -> dict[str, Any]:
     if not path.is_file():
         raise ConfigError(f"{out_dir}: no summary.json (run `auvkit reproduce --out {out_dir}` first)")
     try:
-        return json.loads(path.read_text(encoding="utf-8"))
+        data = json.loads(path.read_text(encoding="utf-8"))
     except json.JSONDecodeError as exc:
         raise ConfigError(f"{path}: not valid JSON ({exc})") from None
+    _check_summary(data, path)
+    return data  # type: ignore[no-any-return]
+
+
+def _check_summary(data: Any, path: Path) -> None:
+    """Refuse a summary.json that ``auvkit reproduce`` did not write (one line, naming the key)."""
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: not an auvkit summary (expected an object at the top level)")
+    for key in ("claims", "experiments"):
+        if not isinstance(data.get(key), list):
+            raise ConfigError(f"{path}: not an auvkit summary ('{key}' must be a list)")
+    claim_keys = ("name", "paper", "auvkit")
+    for i, c in enumerate(data["claims"]):
+        if not isinstance(c, dict) or any(k not in c for k in claim_keys):
+            raise ConfigError(f"{path}: claims[{i}] needs the keys {', '.join(claim_keys)}")
+    for i, e in enumerate(data["experiments"]):
+        if not isinstance(e, dict) or "name" not in e or "title" not in e:
+            raise ConfigError(f"{path}: experiments[{i}] needs the keys name and title")
+        for key, kind in (("claims", list), ("figures", dict), ("tables", dict), ("notes", list)):
+            if key in e and not isinstance(e[key], kind):
+                raise ConfigError(f"{path}: experiments[{i}].{key} must be a {kind.__name__}")
 
 
 def _holds_cell(holds: bool | None) -> str:
