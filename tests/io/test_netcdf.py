@@ -54,3 +54,14 @@ def test_bad_files_get_clear_errors(tmp_path):
     xr.Dataset({"a": ("t", [1.0])}).to_netcdf(tmp_path / "other.nc")
     with pytest.raises(ConfigError, match="not an auvkit result file"):
         read_result(tmp_path / "other.nc")
+
+
+def test_known_signals_carry_their_units(tmp_path, result):
+    import dataclasses
+
+    n = len(result)
+    res = dataclasses.replace(result, signals={"position_error": np.zeros(n), "V": np.ones(n), "custom": np.ones(n)})
+    ds = xr.load_dataset(write_result(res, tmp_path / "s.nc"))
+    assert ds["signal_position_error"].attrs["units"] == "m"
+    assert ds["signal_V"].attrs["units"] == "J"
+    assert ds["signal_custom"].attrs["units"] == "1"

@@ -22,6 +22,25 @@ _NU_UNITS = ["m s-1", "m s-1", "m s-1", "rad s-1", "rad s-1", "rad s-1"]
 _TAU_UNITS = ["N", "N", "N", "N m", "N m", "N m"]
 _DOF = ["surge", "sway", "heave", "roll", "pitch", "yaw"]
 
+#: units and long names of the signals auvkit's blocks log (others get "1")
+SIGNAL_UNITS: dict[str, tuple[str, str]] = {
+    "V": ("J", "Lyapunov function V = V1 + V2 (paper eq. 26)"),
+    "V1": ("J", "V1 = 1/2 s^T M s"),
+    "V2": ("J", "V2 = 1/2 theta~^T Gamma^-1 theta~ (units of theta^2 / Gamma)"),
+    "position_error": ("m", "norm of the position error"),
+    "attitude_error": ("rad", "attitude error angle (quaternion)"),
+    "velocity_error": ("m s-1", "norm of the linear velocity error"),
+    "angular_velocity_error": ("rad s-1", "norm of the angular velocity error"),
+    "s_norm": ("1", "norm of the sliding variable s (mixed m/s and rad/s)"),
+    "u_d": ("m s-1", "commanded surge speed (guidance)"),
+    "phi_d": ("rad", "commanded roll (guidance)"),
+    "theta_d": ("rad", "commanded pitch (guidance)"),
+    "psi_d": ("rad", "commanded yaw (guidance)"),
+    "setpoint_distance": ("m", "distance to the active set-point"),
+    "setpoint": ("1", "index of the active set-point"),
+    "reached": ("1", "number of set-points reached"),
+}
+
 
 def result_to_dataset(result: SimulationResult, attrs: dict[str, Any] | None = None) -> Any:
     """The run as an ``xarray.Dataset`` (dimension ``time``; one variable per quantity)."""
@@ -60,9 +79,15 @@ def result_to_dataset(result: SimulationResult, attrs: dict[str, Any] | None = N
     for j, name in enumerate(result.force_names):
         add(f"thrust_{name}", result.forces[:, j], "N", f"force of thruster {name}")
     for j in range(result.xc.shape[1]):
-        add(f"controller_state_{j}", result.xc[:, j], "1", f"controller state {j}")
+        add(
+            f"controller_state_{j}",
+            result.xc[:, j],
+            "1",
+            f"controller state {j} (for the adaptive controller: theta_hat[{j}], SI units of its term)",
+        )
     for name, values in result.signals.items():
-        add(f"signal_{name}", values, "1", f"controller signal {name}")
+        units, long_name = SIGNAL_UNITS.get(name, ("1", f"controller signal {name}"))
+        add(f"signal_{name}", values, units, long_name)
     ds = xr.Dataset(data, coords={"time": ("time", t, {"units": "s", "long_name": "simulation time"})})
     meta: dict[str, str | int | float] = {
         "title": "auvkit simulation result",
