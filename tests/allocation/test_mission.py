@@ -76,7 +76,7 @@ def test_mission_experiment_outputs(tmp_path):
     for key, path in out.figures.items():
         assert path == tmp_path / f"{key}.png" and path.stat().st_size > 10_000
     by_name = {c.name: c for c in out.claims}
-    conv = by_name["position error converges to zero at each set-point"]
+    conv = by_name["position error falls to the acceptance radius at each set-point (Fig. 18)"]
     assert conv.holds is True and conv.value == 6
     assert by_name["f1 and f2 (surge thrusters) dominate the thrust"].holds is True
     m = out.metrics["waypoint"]

@@ -519,14 +519,17 @@ def _claims(
     reached = sum(x is not None for x in rt)
     claims = [
         Claim(
-            NAME, "position error converges to zero at each set-point", "converges at each set-point B",
+            NAME, "position error falls to the acceptance radius at each set-point (Fig. 18)",
+            "converges at each set-point B",
             f"{reached}/{len(rt)} set-points reached (|e| < {cfg.acceptance_radius:g} m) by "
             f"t = {m['mission_time_s'] or float('nan'):.1f} s",
             m["all_reached"],
             f"the guidance switches at the acceptance radius {cfg.acceptance_radius:g} m "
             "(the paper gives none); "
-            f"final distance to the last set-point after holding: {m['final_distance_m']:.2f} m "
-            "(sway and heave are not controlled: residual drift)",
+            f"after the last set-point the vehicle holds attitude and speed only and drifts "
+            f"{m['final_distance_m']:.2f} m away by the end of the run (sway and heave are not "
+            "controlled, the heave thrust lies in the null space of the 4-DOF T): the error does not "
+            "stay at zero after arrival",
             float(reached), "set-points",
         )
     ]

@@ -94,13 +94,15 @@ def run(out_dir: Path, progress: Progress | None = None) -> ExperimentOutput:
     claims = [
         Claim(
             NAME,
-            "consistent tracking under hydrodynamic parameter uncertainty (abstract, Sec. 4)",
+            "consistent position tracking under hydrodynamic parameter uncertainty (abstract, Sec. 4)",
             "consistent results",
             f"success {100 * rate:.1f} % of {sa['runs']} runs; RMS error p95 "
             f"{1e3 * p95:.1f} mm (band {1e3 * base.metrics.settling_band:.0f} mm)",
             bool(rate >= 0.95),
-            "success: settles into the band and RMS error after "
-            f"{base.window_start:g} s below {1e3 * base.metrics.max_rms_error:.0f} mm",
+            "success judges position only: settles into the band before the end and RMS position "
+            f"error after {base.window_start:g} s below {1e3 * base.metrics.max_rms_error:.0f} mm; "
+            "attitude is not judged (the 5-DOF controller of Table 6 leaves roll free, so attitude "
+            "errors of tens of degrees occur; see the histograms)",
             rate,
             "",
         ),
