@@ -71,6 +71,18 @@ class StudyOutcome:
 
 
 # ---- chunk files ---------------------------------------------------------------------------
+
+def _read_chunk(path: Path, columns: list[str] | None = None) -> Any:
+    """A chunk file as a DataFrame; a damaged file is a one-line error naming it."""
+    import pandas as pd
+
+    try:
+        return pd.read_parquet(path, columns=columns)
+    except Exception as exc:  # pyarrow raises several types for a damaged file
+        raise ConfigError(
+            f"{path}: damaged chunk file ({type(exc).__name__}); delete it and rerun to recompute its runs"
+        ) from None
+
 def _chunk_name(start: int, stop: int) -> str:
     return f"runs-{start:08d}-{stop:08d}.parquet"
 
@@ -256,10 +268,9 @@ def run_study(
     chunk_dir.mkdir(exist_ok=True)
     existing = _existing_chunks(chunk_dir)
     if retry_failed:
-        import pandas as pd
 
         for a, b, p in list(existing):
-            if bool(pd.read_parquet(p, columns=["chunk_error"])["chunk_error"].any()):
+            if bool(_read_chunk(p, columns=["chunk_error"])["chunk_error"].any()):
                 p.unlink()
                 existing.remove((a, b, p))
     plan = plan_chunks(cfg.study.runs, cfg.study.chunk_runs, [(a, b) for a, b, _ in existing])
@@ -346,7 +357,7 @@ def aggregate(cfg: StudyConfig, out_dir: str | Path) -> tuple[dict[str, Any], Pa
     chunks = _existing_chunks(out_dir / "chunks")
     if not chunks:
         raise ConfigError(f"{out_dir}: no chunk files to aggregate")
-    df = pd.concat([pd.read_parquet(p) for _, _, p in chunks], ignore_index=True)
+    df = pd.concat([_read_chunk(p) for _, _, p in chunks], ignore_index=True)
     df = df.drop_duplicates("run", keep="last").sort_values("run").reset_index(drop=True)
     df = df[df["run"] < cfg.study.runs]
     table = out_dir / "runs.parquet"
