@@ -53,42 +53,24 @@ def plot_result(result: SimulationResult, out_dir: str | Path, prefix: str = "ru
     ax[1].set_title("path, vertical plane")
     paths["path"] = save_figure(fig, out / f"{prefix}-path.png")
 
-    fig, ax = new_figure(2, 1, figsize=(9, 6), sharex=True)
-    for i, n in enumerate("xyz"):
-        ax[0].plot(t, result.position[:, i], label=n)
-    ax[0].set_ylabel("position (m)")
-    ax[0].legend(loc="best")
     eul = np.degrees(result.euler)
-    for i, n in enumerate(["roll", "pitch", "yaw"]):
-        ax[1].plot(t, eul[:, i], label=n)
-    ax[1].set_ylabel("attitude (deg)")
-    ax[1].set_xlabel("time (s)")
-    ax[1].legend(loc="best")
-    paths["pose"] = save_figure(fig, out / f"{prefix}-pose.png")
-
-    fig, ax = new_figure(2, 1, figsize=(9, 6), sharex=True)
-    for i, n in enumerate("uvw"):
-        ax[0].plot(t, result.nu[:, i], label=n)
-    ax[0].set_ylabel("linear velocity (m/s)")
-    ax[0].legend(loc="best")
-    for i, n in enumerate("pqr"):
-        ax[1].plot(t, result.nu[:, 3 + i], label=n)
-    ax[1].set_ylabel("angular velocity (rad/s)")
-    ax[1].set_xlabel("time (s)")
-    ax[1].legend(loc="best")
-    paths["velocity"] = save_figure(fig, out / f"{prefix}-velocity.png")
-
-    fig, ax = new_figure(2, 1, figsize=(9, 6), sharex=True)
-    for i, n in enumerate("XYZ"):
-        ax[0].plot(t, result.tau[:, i], label=n)
-    ax[0].set_ylabel("force (N)")
-    ax[0].legend(loc="best")
-    for i, n in enumerate("KMN"):
-        ax[1].plot(t, result.tau[:, 3 + i], label=n)
-    ax[1].set_ylabel("moment (N m)")
-    ax[1].set_xlabel("time (s)")
-    ax[1].legend(loc="best")
-    paths["wrench"] = save_figure(fig, out / f"{prefix}-wrench.png")
+    panels = {
+        "pose": ((result.position, "xyz", "position (m)"), (eul, ("roll", "pitch", "yaw"), "attitude (deg)")),
+        "velocity": (
+            (result.nu[:, :3], "uvw", "linear velocity (m/s)"),
+            (result.nu[:, 3:], "pqr", "angular velocity (rad/s)"),
+        ),
+        "wrench": ((result.tau[:, :3], "XYZ", "force (N)"), (result.tau[:, 3:], "KMN", "moment (N m)")),
+    }
+    for name, rows in panels.items():
+        fig, ax = new_figure(2, 1, figsize=(9, 6), sharex=True)
+        for axis, (values, labels, ylabel) in zip(ax, rows, strict=True):
+            for i, label in enumerate(labels):
+                axis.plot(t, values[:, i], label=label)
+            axis.set_ylabel(ylabel)
+            axis.legend(loc="best")
+        ax[1].set_xlabel("time (s)")
+        paths[name] = save_figure(fig, out / f"{prefix}-{name}.png")
 
     if result.forces.shape[1]:
         fig, ax = new_figure(figsize=(9, 4))
