@@ -60,7 +60,9 @@ def test_known_signals_carry_their_units(tmp_path, result):
     import dataclasses
 
     n = len(result)
-    res = dataclasses.replace(result, signals={"position_error": np.zeros(n), "V": np.ones(n), "custom": np.ones(n)})
+    res = dataclasses.replace(
+        result, signals={"position_error": np.zeros(n), "V": np.ones(n), "custom": np.ones(n)}
+    )
     ds = xr.load_dataset(write_result(res, tmp_path / "s.nc"))
     assert ds["signal_position_error"].attrs["units"] == "m"
     assert ds["signal_V"].attrs["units"] == "J"

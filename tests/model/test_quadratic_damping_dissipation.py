@@ -1,7 +1,8 @@
-import numpy as np
-import pytest
 import tomllib
 from importlib import resources
+
+import numpy as np
+import pytest
 
 from auvkit.errors import VehicleFileError
 from auvkit.model.loader import parse_vehicle_config

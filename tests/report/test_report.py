@@ -13,13 +13,33 @@ def _fake_reproduction(tmp_path):
     fig, ax = new_figure()
     ax.plot([0, 1], [0, 1])
     save_figure(fig, tmp_path / "fig07.png")
-    claim = {"experiment": "circle", "name": "tracks after", "paper": "~95 s", "auvkit": "12.3 s",
-             "holds": False, "note": "starts on the trajectory", "value": 12.3, "unit": "s"}
+    claim = {
+        "experiment": "circle",
+        "name": "tracks after",
+        "paper": "~95 s",
+        "auvkit": "12.3 s",
+        "holds": False,
+        "note": "starts on the trajectory",
+        "value": 12.3,
+        "unit": "s",
+    }
     summary = {
-        "auvkit_version": "0", "created": "now", "wall_time_s": 1.0, "claims": [claim],
-        "experiments": [{"name": "circle", "title": "Circle", "claims": [claim], "metrics": {},
-                         "figures": {"fig07": "fig07.png"}, "tables": {"errors": [{"a": 1.0, "b": "x"}]},
-                         "notes": ["a deviation"], "runs": {}}],
+        "auvkit_version": "0",
+        "created": "now",
+        "wall_time_s": 1.0,
+        "claims": [claim],
+        "experiments": [
+            {
+                "name": "circle",
+                "title": "Circle",
+                "claims": [claim],
+                "metrics": {},
+                "figures": {"fig07": "fig07.png"},
+                "tables": {"errors": [{"a": 1.0, "b": "x"}]},
+                "notes": ["a deviation"],
+                "runs": {},
+            }
+        ],
     }
     (tmp_path / "summary.json").write_text(json.dumps(summary))
 
@@ -48,16 +68,28 @@ def test_report_renders_in_headless_chromium(tmp_path):
     page = build_report(tmp_path)
     profile = tmp_path / "profile"
     cmd = [
-        "chromium", "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-        "--disable-background-networking", "--disable-component-update", "--disable-sync",
-        f"--user-data-dir={profile}", "--virtual-time-budget=5000", "--dump-dom", page.as_uri(),
+        "chromium",
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--disable-quic",
+        "--no-first-run",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+        f"--user-data-dir={profile}",
+        "--virtual-time-budget=5000",
+        "--dump-dom",
+        page.as_uri(),
     ]
     dom = subprocess.run(cmd, capture_output=True, text=True, timeout=90, check=True).stdout
     assert 'data-images-loaded="1"' in dom
     assert 'data-tables="3"' in dom
 
 
-@pytest.mark.parametrize("text", ["{}", "[]", '{"claims": [], "experiments": 5}', '{"claims": [{}], "experiments": []}'])
+@pytest.mark.parametrize(
+    "text", ["{}", "[]", '{"claims": [], "experiments": 5}', '{"claims": [{}], "experiments": []}']
+)
 def test_malformed_summary_is_one_line_and_writes_nothing(tmp_path, text):
     (tmp_path / "summary.json").write_text(text)
     with pytest.raises(ConfigError, match="summary"):
