@@ -28,7 +28,7 @@ import numpy as np
 from auvkit.core import layout as L
 from auvkit.core import trajectory_kernels as tk
 from auvkit.core.closed_loop import D_GUIDANCE
-from auvkit.core.guidance_kernels import G_LOS, G_WAYPOINT, reference_from_guidance
+from auvkit.core.guidance_kernels import G_LOS, G_UMIN, G_WAYPOINT, reference_from_guidance, surge_floor
 from auvkit.errors import ConfigError
 from auvkit.guidance.los import LOSGuidance
 from auvkit.guidance.trajectories import ReferenceProvider
@@ -84,6 +84,9 @@ class GuidanceProvider(ReferenceProvider):
             self._t = t
             vec = np.zeros(tk.N_OUT)
             reference_from_guidance(np.asarray(x[:3], dtype=float), self._out, vec, 0)
+            umin = float(self.guidance.gp[G_UMIN])
+            if umin > 0.0:
+                surge_floor(np.asarray(x[3:7], dtype=float), self._out, umin, vec, 0)
             self._ref = Reference.from_vector(vec)
         return self._ref
 
@@ -271,9 +274,11 @@ def simulate_guided(
                 f"set-point {n_reached + 1} {tuple(float(v) for v in wp)} not reached by t = {res.t[-1]:g} s "
                 f"(closest {closest:.2f} m, acceptance radius {guidance.gp[2]:g} m)"
             )
-    if hasattr(actuator, "allocate"):
-        from auvkit.allocation.actuator import allocation_summary
+    from auvkit.allocation.actuator import ThrustAllocator, allocation_summary
 
+    if callable(getattr(actuator, "summary", None)):
+        res.meta["allocation"] = actuator.summary(res)  # e.g. the fin/propeller allocator's
+    elif isinstance(actuator, ThrustAllocator):
         res.meta["allocation"] = allocation_summary(res, actuator)
     if loss is not None and res.ok:
         res.status = "uncontrollable"

@@ -30,15 +30,13 @@ import numpy as np
 from auvkit.allocation.configuration import DOF_NAMES, dof_indices
 from auvkit.allocation.constrained import priority_weights
 from auvkit.core import surface_kernels as sk
+from auvkit.core.actuator_kernels import SURFACES  # the fin/propeller kind of the compiled loop
 from auvkit.errors import ConfigError
 from auvkit.model.surfaces import Surfaces
 from auvkit.model.vehicle import Vehicle
 from auvkit.sim.blocks import Actuator, CompiledSpec
 
 __all__ = ["SURFACES", "SurfaceAllocator"]
-
-#: actuator kind of the fin/propeller stage in the compiled loop
-SURFACES = 3
 
 #: regularisation of the command norm, relative to each column's weighted squared norm
 EPS_REL = 1e-9
@@ -173,3 +171,35 @@ class SurfaceAllocator(Actuator):
         """The logged shortfall (n, 6) of a run (N, N m)."""
         f = np.asarray(result.forces)  # type: ignore[attr-defined]
         return f[:, -6:]
+
+    def summary(self, result: object) -> dict[str, object]:
+        """What the allocation did over a run: shortfall per controlled DOF, time at each limit.
+
+        ``time_unattained_s`` counts the grid points where the shortfall of some controlled DOF
+        exceeds 1e-4 of the commanded wrench's largest component (at least 1 N or N m);
+        ``time_at_limit_s`` the time each fin spent at its deflection limit and each propeller
+        at its rate limit.
+        """
+        dofs = list(self.dofs)
+        short = self.shortfall(result)[:, dofs]
+        tau_cmd = np.asarray(result.tau_cmd)  # type: ignore[attr-defined]
+        scale = np.maximum(1.0, np.abs(tau_cmd[:, dofs]).max(axis=1)) if len(tau_cmd) else np.ones(0)
+        unattained = np.max(np.abs(short), axis=1) > 1e-4 * scale if len(short) else np.zeros(0, bool)
+        dt = float(result.meta.get("dt", 1.0))  # type: ignore[attr-defined]
+        f = np.asarray(result.forces)  # type: ignore[attr-defined]
+        srf = self.surfaces
+        nf = len(srf.fins)
+        at_lim: dict[str, float] = {}
+        for i, fin in enumerate(srf.fins):
+            at_lim[fin.name] = float((np.abs(f[:, i]) >= fin.max_deflection * (1 - 1e-6)).sum() * dt)
+        for j, prop in enumerate(srf.propellers):
+            at_lim[prop.name] = float((np.abs(f[:, nf + j]) >= prop.max_rate * (1 - 1e-6)).sum() * dt)
+        return {
+            "type": "surfaces",
+            "time_unattained_s": float(unattained.sum() * dt),
+            "max_shortfall": {
+                DOF_NAMES[d]: float(np.max(np.abs(short[:, j]))) if len(short) else 0.0
+                for j, d in enumerate(dofs)
+            },
+            "time_at_limit_s": at_lim,
+        }

@@ -4,6 +4,11 @@ Kinds:
   0  IDEAL             tau_applied = tau_cmd (no thrusters modelled)
   1  ALLOC_MIN_NORM    minimum-norm thrust allocation, paper eq. (59) (core/allocation_kernels.py)
   2  ALLOC_CONSTRAINED the same with per-thruster force limits (bounded least squares)
+  3  SURFACES          fins, propellers and thrusters together, with actuator states (fin
+                       deflections, propeller rates): ``surface_kernels.surfaces_stage``, called
+                       by the pipeline's stage right-hand side (it needs the plant state and the
+                       current, which :func:`actuate` does not see); the block is
+                       :class:`auvkit.allocation.surfaces.SurfaceAllocator`
 """
 
 from __future__ import annotations
@@ -15,6 +20,7 @@ from auvkit.core.allocation_kernels import allocate
 IDEAL = 0
 ALLOC_MIN_NORM = 1
 ALLOC_CONSTRAINED = 2
+SURFACES = 3
 
 
 @njit(cache=True, inline="always")

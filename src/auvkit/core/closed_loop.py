@@ -52,12 +52,13 @@ from auvkit.core import nav_kernels as nav
 from auvkit.core import ocean_kernels as ok
 from auvkit.core import sensor_kernels as sk
 from auvkit.core import thruster_dynamics as td
-from auvkit.core.actuator_kernels import IDEAL, actuate
+from auvkit.core.actuator_kernels import IDEAL, SURFACES, actuate
 from auvkit.core.adaptive_kernels import adaptive_derivative, adaptive_output
 from auvkit.core.control_kernels import control_derivative, control_output, control_signals
 from auvkit.core.dynamics import N_SCRATCH, plant_rhs, plant_rhs_current, state_is_sane
 from auvkit.core.kinematics import quat_normalize, quat_to_euler
 from auvkit.core.random import noise_sample
+from auvkit.core.surface_kernels import surfaces_stage
 
 # slots of the stage-integer vector ks
 K_CONTROL = 0
@@ -97,6 +98,8 @@ def stage_rhs(
     made once per run. With ``cur`` the plant sees the current ``vc`` and its rate along the
     path ``ac`` (NED, m/s and m/s^2, from the ocean stage) instead of the constant current of
     ``p``. The common kinds are called directly rather than through the dispatchers (same arithmetic).
+    The fin/propeller stage (``ka == SURFACES``) reads the flow from ``z`` and ``vc`` (which holds
+    the constant current of ``p`` when ``cur`` is false).
     """
     zc = zm if noisy else z
     if not hold:
@@ -114,6 +117,10 @@ def stage_rhs(
             ta[j] = tc[j]
         for j in range(ff.shape[0]):
             ff[j] = 0.0
+    elif ka == SURFACES:
+        # fins and propellers: the wrench depends on the flow at the vehicle (plant state and the
+        # current vc) and on the actuator states xa = [delta, n] (their rates go to zdot_a)
+        surfaces_stage(z, z[L.N_STATE + nc :], vc[0], vc[1], vc[2], ap, tc, ta, ff, zdot_a)
     elif ku == td.INSTANT:
         actuate(ka, t, ap, tc, ta, ff)
     else:
@@ -231,11 +238,12 @@ def run_pipeline(
     k0c, k1c, k2c, k3c = k0[nx : nx + nc], k1[nx : nx + nc], k2[nx : nx + nc], k3[nx : nx + nc]
     k0a, k1a, k2a, k3a = k0[nx + nc :], k1[nx + nc :], k2[nx + nc :], k3[nx + nc :]
     noisy = kss == sk.NOISY or kss == sk.NAV
+    umin = gp[gk.G_UMIN] if kg != gk.G_NONE else 0.0  # the guidance's least body-surge reference
     nav_est = kss == sk.NAV
     nd = d[D_FREE:]
     if not cur:
         for j in range(3):
-            vc[j] = p[L.VC + j]  # the constant current (read by the navigation stage only)
+            vc[j] = p[L.VC + j]  # the constant current (read by the navigation and fin stages)
     half = 0.5 * dt
     h6 = dt / 6.0
     for j in range(nz):
@@ -258,6 +266,8 @@ def run_pipeline(
             else:
                 gk.waypoint_step(zm_p, eul, wp, gp, gs, g)
             gk.reference_from_guidance(zm_p, g, cp, ref_at)
+            if umin > 0.0:
+                gk.surge_floor(zm_q, g, umin, cp, ref_at)
         stage_rhs(
             t, z, zm, noisy, p, kc, cp, ka, ap, ku, up, nc, cur, vc, ac, k0, k0c, k0a, tc, fc, ta, ff, s,
             np.bool_(False),

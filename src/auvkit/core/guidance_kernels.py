@@ -32,7 +32,8 @@ G_THETA_MAX = 3  # pitch command limit (rad)
 G_LAW = 4  # 0: corrected (aligned) speed law, 1: the paper's division, saturated
 G_LOOKAHEAD = 5  # LOS lookahead distance (m) (LOS only)
 G_ALIGN_POW = 6  # exponent p of the alignment factor max(0, cos theta_e cos psi_e)^p
-N_GP = 7
+G_UMIN = 7  # least speed command while a set-point is active (m/s); 0: none (the paper's law)
+N_GP = 8
 
 # guidance state gs (a discrete state latched by the kernel)
 S_INDEX = 0  # active set-point
@@ -59,7 +60,11 @@ def wrap_angle(a):  # pragma: no cover - compiled
 
 @njit(cache=True)
 def speed_command(dist, theta_e, psi_e, gp):  # pragma: no cover - compiled
-    """u_d (m/s) of the corrected eq. (46) (or the printed one, saturated, when G_LAW = 1)."""
+    """u_d (m/s) of the corrected eq. (46) (or the printed one, saturated, when G_LAW = 1).
+
+    Never below the least speed ``gp[G_UMIN]``: a vehicle steered by fins loses its rudder
+    authority (it falls with U^2) when the law slows it to zero in a turn (docs/guidance.md).
+    """
     align = math.cos(theta_e) * math.cos(psi_e)
     u = gp[G_K] * dist
     if gp[G_LAW] == 1.0:
@@ -67,8 +72,8 @@ def speed_command(dist, theta_e, psi_e, gp):  # pragma: no cover - compiled
             u = u / align
         else:
             u = gp[G_UMAX]
-        return min(u, gp[G_UMAX])
-    return min(u, gp[G_UMAX]) * max(0.0, align) ** gp[G_ALIGN_POW]
+        return max(min(u, gp[G_UMAX]), gp[G_UMIN])
+    return max(min(u, gp[G_UMAX]) * max(0.0, align) ** gp[G_ALIGN_POW], gp[G_UMIN])
 
 
 @njit(cache=True)
@@ -176,7 +181,7 @@ def los_step(p, euler, wp, gp, gs, out):  # pragma: no cover - compiled
             out[O_PSI] = psi_d
             out[O_THETA] = theta_d
             align = math.cos(theta_d - euler[1]) * math.cos(wrap_angle(psi_d - euler[2]))
-            out[O_UD] = min(gp[G_UMAX], gp[G_K] * dist) * max(0.0, align)
+            out[O_UD] = max(min(gp[G_UMAX], gp[G_K] * dist) * max(0.0, align), gp[G_UMIN])
             return
     alpha = math.atan2(d1, d0)
     beta = math.atan2(-d2, math.sqrt(d0 * d0 + d1 * d1))
@@ -199,7 +204,39 @@ def los_step(p, euler, wp, gp, gs, out):  # pragma: no cover - compiled
     if idx == m - 1:
         u = min(u, gp[G_K] * dist)
     align = math.cos(theta_d - euler[1]) * math.cos(wrap_angle(psi_d - euler[2]))
-    out[O_UD] = u * max(0.0, align)
+    out[O_UD] = max(u * max(0.0, align), gp[G_UMIN])
+
+
+@njit(cache=True)
+def surge_floor(q, g, umin, out, o):  # pragma: no cover - compiled
+    """Raise the reference's body-surge speed to ``umin`` (m/s) while a set-point is active.
+
+    The SETPOINT reference of :func:`reference_from_guidance` asks for the NED velocity
+    v_d = R(q_d) [u_d, 0, 0]; a controller tracking it sees, in the vehicle's present body
+    axes, the surge u_d cos(angle between x_b and x_d), which falls to zero when the heading
+    error reaches 90 deg (the first turn of a lawnmower). A vehicle steered by fins then stops
+    and its rudder, whose force falls with U^2, can no longer turn it. When the guidance is
+    active (u_d > 0) and that projection is below ``umin``, v_d gains (umin - x_b . v_d) x_b,
+    with x_b the body x-axis of the attitude ``q`` (scalar-first, NED): the body surge of the
+    reference becomes ``umin`` and its other body components are unchanged.
+    """
+    if umin <= 0.0 or g[O_UD] <= 0.0:
+        return
+    e0 = q[0]
+    e1 = q[1]
+    e2 = q[2]
+    e3 = q[3]
+    c = 2.0 / (e0 * e0 + e1 * e1 + e2 * e2 + e3 * e3)
+    x0 = 1.0 - c * (e2 * e2 + e3 * e3)
+    x1 = c * (e1 * e2 + e3 * e0)
+    x2 = c * (e1 * e3 - e2 * e0)
+    v = o + tk.O_V
+    along = x0 * out[v] + x1 * out[v + 1] + x2 * out[v + 2]
+    if along < umin:
+        d = umin - along
+        out[v] += d * x0
+        out[v + 1] += d * x1
+        out[v + 2] += d * x2
 
 
 @njit(cache=True)

@@ -40,7 +40,7 @@ from numba import njit
 
 from auvkit.core import layout as L
 from auvkit.core.allocation_kernels import box_qp
-from auvkit.core.dynamics import N_SCRATCH, plant_rhs
+from auvkit.core.dynamics import N_SCRATCH, plant_rhs_current
 from auvkit.core.kinematics import quat_normalize
 
 # header
@@ -135,7 +135,7 @@ def relative_velocity(x, p, nur):  # pragma: no cover - compiled
     relative_velocity_in(x, p[L.VC], p[L.VC + 1], p[L.VC + 2], nur)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def relative_velocity_in(x, vc0, vc1, vc2, nur):  # pragma: no cover - compiled
     """nu_r = nu - [R^T v_c; 0] (6) in the NED current ``v_c = (vc0, vc1, vc2)`` (m/s)."""
     e0 = x[3]
@@ -180,7 +180,7 @@ def _add_wrench(tau, r0, r1, r2, fx, fy, fz):  # pragma: no cover - compiled
     tau[5] += r0 * fy - r1 * fx
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def surfaces_wrench(nur, sp, pos, tau):  # pragma: no cover - compiled
     """Body wrench ``tau`` (6; N, N m) of the fins and propellers at positions ``pos``.
 
@@ -250,7 +250,7 @@ def surfaces_wrench(nur, sp, pos, tau):  # pragma: no cover - compiled
         tau[5] += qm * d2
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def surfaces_rates(sp, pos, cmd, dpos):  # pragma: no cover - compiled
     """Servo and motor dynamics: ``dpos`` (rad/s, rev/s^2) for commanded positions ``cmd``.
 
@@ -473,12 +473,17 @@ def surface_plant_rhs(x, pos, cmd, p, sp, xdot, dpos, s, nur, tau):  # pragma: n
     """Plant with fins and propellers at positions ``pos`` driven toward ``cmd``: x' and pos'.
 
     The hot path of a fin-steered vehicle: the relative flow, the surfaces' wrench, the
-    servo/motor rates and the plant right-hand side (with its hull terms).
+    servo/motor rates and the plant right-hand side (with its hull terms), in the constant
+    current of ``p``. The helpers are inlined (``inline="always"``) so that the stage is one
+    function: the same arithmetic as separate calls, without their argument passing.
     """
-    relative_velocity(x, p, nur)
+    vc0 = p[L.VC]
+    vc1 = p[L.VC + 1]
+    vc2 = p[L.VC + 2]
+    relative_velocity_in(x, vc0, vc1, vc2, nur)
     surfaces_wrench(nur, sp, pos, tau)
     surfaces_rates(sp, pos, cmd, dpos)
-    plant_rhs(x, tau, p, xdot, s)
+    plant_rhs_current(x, tau, p, vc0, vc1, vc2, 0.0, 0.0, 0.0, xdot, s)
 
 
 @njit(cache=True)

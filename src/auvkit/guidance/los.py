@@ -18,7 +18,8 @@ sphere turns back instead of following the extended line. The speed is the top s
 times the alignment factor ``max(0, cos(theta_e) cos(psi_e))`` of the corrected eq. (46),
 and on the last segment ``k |e|`` saturated, so the vehicle stops at the final waypoint
 exactly as :class:`auvkit.guidance.waypoints.WaypointGuidance` does; at intermediate
-waypoints it does not slow down.
+waypoints it does not slow down. The speed command never falls below ``min_speed`` (0 by
+default) until the last waypoint is reached: a fin-steered vehicle keeps its rudder authority.
 """
 
 from __future__ import annotations
@@ -36,9 +37,11 @@ from auvkit.guidance.waypoints import (
     G_RADIUS,
     G_THETA_MAX,
     G_UMAX,
+    G_UMIN,
     N_GP,
     S_INDEX,
     GuidanceReference,
+    _check_min_speed,
     _check_positive,
 )
 
@@ -65,6 +68,9 @@ class LOSGuidance(GuidanceReference):
         Waypoint acceptance radius (m).
     theta_max : float
         Largest pitch command (rad).
+    min_speed : float
+        Least speed command (m/s) until the last waypoint is reached (0: none). A vehicle
+        steered by fins needs it in its turns (see :class:`~auvkit.guidance.WaypointGuidance`).
     """
 
     def __init__(
@@ -77,6 +83,7 @@ class LOSGuidance(GuidanceReference):
         max_speed: float = 0.6,
         acceptance_radius: float = 0.5,
         theta_max: float = math.radians(45.0),
+        min_speed: float = 0.0,
     ) -> None:
         wp = np.asarray(waypoints, dtype=float)
         gp = np.zeros(N_GP)
@@ -85,6 +92,7 @@ class LOSGuidance(GuidanceReference):
         gp[G_RADIUS] = _check_positive("acceptance_radius", acceptance_radius)
         gp[G_THETA_MAX] = _check_positive("theta_max", theta_max)
         gp[G_LOOKAHEAD] = _check_positive("lookahead", lookahead)
+        gp[G_UMIN] = _check_min_speed(min_speed, gp[G_UMAX])
         if theta_max >= math.pi / 2:
             raise ConfigError("guidance theta_max must be below pi/2 (Euler singularity)")
         super().__init__(wp, gp)

@@ -49,6 +49,7 @@ from auvkit.core.guidance_kernels import (  # noqa: F401  (the layout and kernel
     G_RADIUS,
     G_THETA_MAX,
     G_UMAX,
+    G_UMIN,
     N_GP,
     N_GS,
     N_OUT,
@@ -113,6 +114,15 @@ def _check_positive(name: str, value: float) -> float:
     return float(value)
 
 
+def _check_min_speed(min_speed: float, max_speed: float) -> float:
+    """The least speed command (m/s): finite, >= 0 and not above ``max_speed``."""
+    if isinstance(min_speed, bool) or not (np.isfinite(min_speed) and 0.0 <= min_speed <= max_speed):
+        raise ConfigError(
+            f"guidance min_speed must be a number in [0, max_speed = {max_speed:g}] m/s, got {min_speed!r}"
+        )
+    return float(min_speed)
+
+
 class WaypointGuidance(GuidanceReference):
     """The paper's set-point guidance (eqs. 45-50, corrected) through a list of set-points.
 
@@ -133,6 +143,10 @@ class WaypointGuidance(GuidanceReference):
     align_power : float
         Exponent p of the alignment factor ``max(0, cos theta_e cos psi_e)^p`` (1: the corrected
         eq. 46; larger values slow the vehicle more while it turns).
+    min_speed : float
+        Least speed command (m/s) until the last set-point is reached (0: the law as above).
+        A vehicle steered by fins needs it: the alignment factor slows it to zero while it
+        turns, and its rudder authority falls with the square of the speed.
     """
 
     def __init__(
@@ -145,6 +159,7 @@ class WaypointGuidance(GuidanceReference):
         theta_max: float = math.radians(45.0),
         speed_law: str = "aligned",
         align_power: float = 1.0,
+        min_speed: float = 0.0,
     ) -> None:
         if speed_law not in ("aligned", "paper"):
             raise ConfigError(f"speed_law must be 'aligned' or 'paper', got {speed_law!r}")
@@ -157,4 +172,5 @@ class WaypointGuidance(GuidanceReference):
             raise ConfigError("guidance theta_max must be below pi/2 (Euler singularity)")
         gp[G_LAW] = 1.0 if speed_law == "paper" else 0.0
         gp[G_ALIGN_POW] = _check_positive("align_power", align_power)
+        gp[G_UMIN] = _check_min_speed(min_speed, gp[G_UMAX])
         super().__init__(waypoints, gp)

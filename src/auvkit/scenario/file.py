@@ -283,6 +283,17 @@ class GuidanceTrajectory(_Strict):
     theta_max_deg: float = Field(45.0, gt=0, lt=90)
     speed_law: Literal["aligned", "paper"] = "aligned"
     lookahead: float = Field(2.0, gt=0, description="m, LOS only")
+    min_speed: float = Field(
+        0.0, ge=0, description="m/s, least speed command until the last set-point (fin-steered vehicles)"
+    )
+
+    @model_validator(mode="after")
+    def _min_below_max(self) -> GuidanceTrajectory:
+        if self.min_speed > self.max_speed:
+            raise ValueError(
+                f"min_speed = {self.min_speed:g} m/s exceeds max_speed = {self.max_speed:g} m/s"
+            )
+        return self
 
     def build(self) -> Any:
         """A :class:`~auvkit.allocation.guided.GuidanceProvider` (the LOS path starts at x0)."""
@@ -290,7 +301,7 @@ class GuidanceTrajectory(_Strict):
         from auvkit.guidance import LOSGuidance, WaypointGuidance
 
         common = {"k": self.k, "max_speed": self.max_speed, "acceptance_radius": self.acceptance_radius,
-                  "theta_max": math.radians(self.theta_max_deg)}
+                  "theta_max": math.radians(self.theta_max_deg), "min_speed": self.min_speed}
         if self.type == "los":
             g: Any = LOSGuidance(self.waypoints, None, lookahead=self.lookahead, **common)
         else:
