@@ -42,12 +42,31 @@ def test_mission_reaches_every_set_point_in_order_within_limits(cfg):
 
 
 def test_guided_loop_engines_agree(cfg):
+    """The guidance is sampled at the grid point only, in both engines: they agree to rounding.
+
+    (Before, the Python engine also re-sampled it at the RK4 stage at t + dt, from the trial
+    state of that stage, and the engines differed by 1e-3 m within 4 s.)
+    """
     short = cfg.with_(t_final=4.0)
     rc = mission.run_mission(short, engine="compiled")
     rp = mission.run_mission(short, engine="python")
     assert rc.meta["engine"] == "compiled" and rp.meta["engine"] == "python"
-    np.testing.assert_allclose(rc.position, rp.position, atol=2e-3)
-    np.testing.assert_allclose(rc.forces, rp.forces, atol=0.5)
+    np.testing.assert_allclose(rc.position, rp.position, rtol=0, atol=1e-10)
+    np.testing.assert_allclose(rc.forces, rp.forces, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(rc.signals["psi_d"], rp.signals["psi_d"], rtol=0, atol=1e-12)
+    # negative control: a guidance re-sampled at the last RK4 stage (the old Python engine)
+    from auvkit.allocation.guided import GuidanceProvider
+
+    class StageSampled(GuidanceProvider):
+        def sample(self, t, x):  # never driven: falls back to re-sampling by time
+            pass
+
+    s = mission.build_mission(short)
+    prov = s.controller.ref
+    s.controller.ref = StageSampled(prov.guidance, prov.dt)
+    bad = simulate_guided(s.plant, s.controller, s.guidance, s.allocator, t_final=4.0, dt=short.dt, x0=s.x0,
+                          engine="python")
+    assert np.max(np.abs(bad.position - rc.position)) > 1e-5
 
 
 def test_guided_loop_refuses_a_foreign_reference(cfg):

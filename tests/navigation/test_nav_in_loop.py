@@ -98,3 +98,22 @@ def test_bad_sensor_input_is_one_line_naming_file_and_field_exit_2(tmp_path, sen
     lines = [ln for ln in res.output.strip().splitlines() if ln]
     assert len(lines) == 1 and f in lines[0] and expected in lines[0], res.output
     assert not (tmp_path / "out").exists() or not any((tmp_path / "out").iterdir())
+
+
+def test_guided_mission_on_estimated_state_agrees_in_both_engines() -> None:
+    """Guidance, controller and allocation on the filter's estimate: the engines agree to rounding."""
+    from auvkit.scenario.file import load_scenario
+
+    scen, base, src = load_scenario("mission")
+    built = scen.build(base, src)
+    dt = built.simulate_kwargs["dt"]
+    runs = {}
+    for engine in ("compiled", "python"):
+        suite = SensorSuite.standard("hg4930", surface_z_m=-5.0)
+        sensor = NavigationSensor(suite, NavigationConfig(), dt=dt)
+        runs[engine] = built.run(sensor=sensor, key=5, t_final=6.0, engine=engine)
+    a, b = runs["compiled"], runs["python"]
+    assert a.meta["engine"] == "compiled" and b.meta["engine"] == "python"
+    np.testing.assert_allclose(a.x, b.x, rtol=0, atol=1e-8)
+    for name in ("est_x", "est_y", "psi_d", "u_d"):
+        np.testing.assert_allclose(a.signals[name], b.signals[name], rtol=0, atol=1e-8, equal_nan=True)

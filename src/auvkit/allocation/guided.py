@@ -56,8 +56,11 @@ class GuidanceProvider(ReferenceProvider):
     """A guidance law as the reference of a tracking controller (``reference(t, x)``).
 
     The Python-engine twin of :func:`reference_from_guidance`. The guidance output is
-    held between grid points (``dt``) like the compiled loop's: it is recomputed only when
-    asked at a time at least ``dt`` after the last evaluation.
+    held between grid points like the compiled loop's: a loop that samples it
+    (:meth:`sample`, called by the Python engine at each grid point with the state the
+    guidance sees) recomputes it there and nowhere else; the RK4 stages in between, the one at
+    ``t + dt`` included, read the held output. Asked without a driving loop (plain calls, an
+    adaptive-step integrator), it recomputes when asked at least ``dt`` after the last time.
     """
 
     def __init__(self, guidance: GuidanceReference, dt: float) -> None:
@@ -67,24 +70,43 @@ class GuidanceProvider(ReferenceProvider):
         self._out = np.zeros(N_OUT)
         self._ref: Any = None
         self._compiling = False
+        self._driven = False
+        #: the sampled outputs of a run (a list while :func:`simulate_guided` records them)
+        self.samples: list[np.ndarray] | None = None
 
     def reset(self) -> None:
         """Start of a run."""
         self.guidance.reset()
         self._t = None
+        self._driven = False
+
+    def _update(self, t: float, x: np.ndarray) -> None:
+        from auvkit.guidance.trajectories import Reference
+
+        self._out = self.guidance.reference(x)
+        self._t = t
+        vec = np.zeros(tk.N_OUT)
+        reference_from_guidance(np.asarray(x[:3], dtype=float), self._out, vec, 0)
+        self._ref = Reference.from_vector(vec)
+
+    def sample(self, t: float, x: np.ndarray) -> None:
+        """Grid point ``t``: the guidance output from the state ``x`` it sees, held until the next.
+
+        When :attr:`samples` is a list, the output and the set-points reached are appended to it.
+        """
+        self._driven = True
+        self._update(t, np.asarray(x, dtype=float))
+        if self.samples is not None:
+            self.samples.append(np.append(self._out, self.guidance.state[S_REACHED]))
 
     def reference(self, t: float, x: np.ndarray | None = None) -> Any:
         """The reference of the held guidance output (a :class:`auvkit.guidance.Reference`)."""
-        from auvkit.guidance.trajectories import Reference
-
         if x is None:
             raise ConfigError("guidance needs the vehicle state to compute its reference")
-        if self._t is None or t < self._t or t >= self._t + self.dt * (1.0 - 1e-9):
-            self._out = self.guidance.reference(x)
-            self._t = t
-            vec = np.zeros(tk.N_OUT)
-            reference_from_guidance(np.asarray(x[:3], dtype=float), self._out, vec, 0)
-            self._ref = Reference.from_vector(vec)
+        if self._ref is None or (
+            not self._driven and (self._t is None or t < self._t or t >= self._t + self.dt * (1.0 - 1e-9))
+        ):
+            self._update(t, x)
         return self._ref
 
     @property
@@ -205,15 +227,15 @@ def simulate_guided(
         raise ConfigError("the compiled guided loop needs a controller and an actuator with compiled twins")
 
     if not compiled:
+        prov.samples = []
         res = simulate(plant, controller, t_final=t_end, dt=dt, x0=x0, t0=t0, actuator=actuator,
                        bounds=bounds, on_divergence="return", engine="python", sensor=sensor, key=key,
                        current=current)
-        g = np.zeros((len(res.t), len(GUIDANCE_SIGNALS)))
-        # replay the (deterministic) guidance on the logged states for its signals
-        guidance.reset()
-        for i in range(len(res.t)):
-            g[i, :N_OUT] = guidance.reference(res.x[i])
-            g[i, N_OUT] = guidance.state[S_REACHED]
+        # the guidance's outputs as sampled at the grid points (from what it saw: the estimate
+        # when a navigation stage is in the loop)
+        rows = prov.samples[: len(res.t)]
+        g = np.array(rows) if rows else np.zeros((0, len(GUIDANCE_SIGNALS)))
+        prov.samples = None
     else:
         from auvkit.sim.pipeline import build_pipeline
 

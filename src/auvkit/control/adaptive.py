@@ -412,6 +412,12 @@ class AdaptiveTrackingController(Controller):
     def _theta(self, xc: np.ndarray) -> np.ndarray:
         return xc if self.adapt else self.theta0
 
+    def sample(self, t: float, x: np.ndarray) -> None:
+        """Grid point: a sampled reference (guidance) recomputes its held output from ``x``."""
+        sampler = getattr(self.ref, "sample", None)
+        if sampler is not None:
+            sampler(t, x)
+
     def output(self, t: float, x: np.ndarray, xc: np.ndarray) -> np.ndarray:
         """tau = Phi theta_hat - K_D s (eq. 23), saturated if ``tau_max``; zero on uncontrolled DOFs."""
         e = self.errors(t, x)

@@ -65,6 +65,13 @@ class Controller(ABC):
         """Values to log at each grid point, named by ``signal_names``."""
         return np.zeros(len(self.signal_names))
 
+    def sample(self, t: float, x: np.ndarray) -> None:
+        """Grid point ``t`` with the state ``x`` the controller sees: update sampled parts (none here).
+
+        The Python engine calls it once per step before the RK4 stages, as the compiled loop
+        runs its sampled stages (guidance) at the grid point only.
+        """
+
     def compiled_spec(self) -> CompiledSpec | None:
         """The compiled twin, or None (then the simulator runs this block in Python)."""
         return None

@@ -196,7 +196,7 @@ class _Loop:
         return self.tau_e_c
 
     def sample(self, t: float, z: np.ndarray, step: int) -> None:
-        """The sampled stages at grid point ``step``: the ocean's random process, the sensor's draw."""
+        """The sampled stages at grid point ``step``: ocean process, sensor draw, controller's guidance."""
         if self.ocean is not None:
             self.ocean.sample(self.key, step, t, self.dt)
         if self.sensor is not None:
@@ -204,6 +204,9 @@ class _Loop:
                 vc = self._current(t, z)[0]
                 self.sensor.current = np.zeros(3) if vc is None else np.asarray(vc, dtype=float)
             self.sensor.sample(t, z, step, self.key)
+        # the controller's sampled parts (guidance) see what the controller sees, as compiled
+        zm = z if self.sensor is None else self.sensor.measure(t, z)
+        self.controller.sample(t, zm[: L.N_STATE])
 
     def advance(self) -> None:
         """End of a step (the ocean's sampled state moves on)."""
