@@ -83,7 +83,8 @@ def test_bad_mission_file_is_named(tmp_path):
     p = tmp_path / "m.toml"
     p.write_text('[simulation]\nduration = 10.0\n[initial]\nposition = [0, 0]\n[controller]\nkd=[1,1,1,1]\n'
                  'dofs = ["surge", "roll", "pitch", "yaw"]\n'
-                 'lam=[0,1,1,1]\ngamma = 0.5\n[trajectory]\ntype = "waypoint_guidance"\nwaypoints = [[1, 2, 3]]\n')
+                 'lam=[0,1,1,1]\ngamma = 0.5\n[trajectory]\ntype = "waypoint_guidance"\n'
+                 'waypoints = [[1, 2, 3]]\n')
     with pytest.raises(ConfigError, match=r"m\.toml: initial\.position"):
         mission.load_mission(p)
     with pytest.raises(ConfigError, match="no such scenario file"):

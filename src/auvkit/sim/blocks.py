@@ -71,6 +71,7 @@ class Controller(ABC):
         The Python engine calls it once per step before the RK4 stages, as the compiled loop
         runs its sampled stages (guidance) at the grid point only.
         """
+        return None
 
     def compiled_spec(self) -> CompiledSpec | None:
         """The compiled twin, or None (then the simulator runs this block in Python)."""
