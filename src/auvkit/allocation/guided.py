@@ -190,8 +190,9 @@ def simulate_guided(
         What the guidance and the controller see (e.g. :class:`auvkit.sim.blocks.GaussianNoise`).
     key : int
         The run's random-stream key.
-    current : (3,) array or OceanCurrent, optional
-        The ocean current (NED, m/s), constant or changing (:class:`auvkit.ocean.OceanCurrent`).
+    current : (3,) array, callable ``t -> (3,)`` or OceanCurrent, optional
+        The ocean current (NED, m/s): constant, a function of time (tabulated at the RK4
+        stage times for the compiled engine) or changing (:class:`auvkit.ocean.OceanCurrent`).
     """
     from auvkit.sim.blocks import Controller
     from auvkit.sim.results import SimulationResult
@@ -245,6 +246,8 @@ def simulate_guided(
         from auvkit.ocean.current import OceanCurrent
 
         ocean = current if isinstance(current, OceanCurrent) else None
+        if callable(current) and ocean is None:  # a function of time: tabulated at the stage times
+            ocean = OceanCurrent.time_series(current, float(t0), float(dt), n_steps)
         p = plant.params(current=None if ocean is not None or current is None else current)
         pipe = build_pipeline(p, controller, actuator, guidance=guidance, sensor=sensor, ocean=ocean, key=key,
                               cspec=cspec)

@@ -37,7 +37,11 @@ Kinds (the pipeline's ``K_OCEAN`` slot):
   ep[E_OWAVE]  offset of the wave data: 5 numbers per component (a, w, k, beta, phase)
   mean data: uniform: v (3); profile: n, depths (n, increasing, m), then v_N, v_E, v_D (n each);
   grid: nx, ny, nz, nt, the axes x (nx, m), y (ny, m), depth (nz, m), t (nt, s), then v_N,
-  v_E, v_D, each (nt, nz, ny, nx) in C order (a missing axis has length 1).
+  v_E, v_D, each (nt, nz, ny, nx) in C order (a missing axis has length 1);
+  series: n, t_0 (s), h (s), then v (n x 3, m/s) and its rate (n x 3, m/s^2), row-major: a
+  uniform current given as a function of time, tabulated by the Python layer at the times the
+  RK4 stages ask for (t_0 + k h, h = dt / 2) and read back at the node nearest to t (so the
+  compiled engine sees exactly the values a Python function of time gives at those times).
 
 Sampled state (``d[D_OCEAN:]``, 8 slots): b_k (3), b_{k+1} (3), t_k (s), and a flag set to 1.0
 when the vehicle left the grid (the current was clamped).
@@ -57,6 +61,7 @@ FIELD = 1
 M_UNIFORM = 0
 M_PROFILE = 1
 M_GRID = 2
+M_SERIES = 3
 
 E_MEAN = 0
 E_GM = 1
@@ -162,6 +167,24 @@ def _grid(ep, o, x, y, depth, t, pd0, pd1, pd2, vc, ac):  # pragma: no cover - c
 
 
 @njit(cache=True, nogil=True)
+def _series(ep, o, t, vc, ac):  # pragma: no cover - compiled
+    """Tabulated uniform current: the node nearest to ``t``; True when t is off the table."""
+    n = int(ep[o])
+    t0 = ep[o + 1]
+    h = ep[o + 2]
+    f = (t - t0) / h
+    k = int(math.floor(f + 0.5))
+    out = f < -0.5 or f > n - 0.5
+    k = min(max(k, 0), n - 1)
+    ov = o + 3 + 3 * k
+    orate = o + 3 + 3 * n + 3 * k
+    for a in range(3):
+        vc[a] = ep[ov + a]
+        ac[a] = ep[orate + a]
+    return out
+
+
+@njit(cache=True, nogil=True)
 def gm_draw(ep, key, step, out):  # pragma: no cover - compiled
     """Three standard normal numbers of step ``step`` of the ocean's stream."""
     a, b = normal_pair(key, stream_counter(STREAM_OCEAN, step, 0))
@@ -227,6 +250,9 @@ def ocean_at(ep, od, t, dt, z, vc, ac):  # pragma: no cover - compiled
             ac[j] = 0.0
     elif mk == M_PROFILE:
         _profile(ep, o, z[2], pd2, vc, ac)
+    elif mk == M_SERIES:
+        if _series(ep, o, t, vc, ac):
+            od[O_OUT] = 1.0
     else:
         if _grid(ep, o, z[0], z[1], z[2], t, pd0, pd1, pd2, vc, ac):
             od[O_OUT] = 1.0

@@ -64,7 +64,7 @@ class OceanCurrent:
     Attributes
     ----------
     mean_kind : int
-        ``M_UNIFORM``, ``M_PROFILE`` or ``M_GRID`` of :mod:`auvkit.core.ocean_kernels`.
+        ``M_UNIFORM``, ``M_PROFILE``, ``M_GRID`` or ``M_SERIES`` of :mod:`auvkit.core.ocean_kernels`.
     mean_data : array
         The packed mean (see the kernel module for the layout).
     gauss_markov : GaussMarkov or None
@@ -107,6 +107,39 @@ class OceanCurrent:
             raise ConfigError(f"current profile: depths must increase strictly, got {z.tolist()}")
         data = np.concatenate([[z.size], z, v[:, 0], v[:, 1], v[:, 2]])
         return cls(ok.M_PROFILE, data, description="profile", **kw)
+
+    @classmethod
+    def time_series(
+        cls, func: Any, t0: float, dt: float, n_steps: int, *, h: float = 1e-6, **kw: Any
+    ) -> OceanCurrent:
+        """A uniform current given as a function of time ``func(t) -> (3,)`` (NED, m/s), tabulated.
+
+        ``func`` and its rate (central difference with step ``h``, as the Python engine takes
+        it) are sampled at the times the RK4 stages of a run from ``t0`` with step ``dt`` over
+        ``n_steps`` steps ask for: the grid points ``t0 + i dt`` and the midpoints
+        ``t0 + i dt + dt / 2``. Both engines then see the same values.
+        """
+        n = 2 * int(n_steps) + 1
+        ti = float(t0) + float(dt) * np.arange(int(n_steps) + 1)
+        times = np.empty(n)
+        times[0::2] = ti
+        times[1::2] = ti[:-1] + 0.5 * float(dt)
+        v = np.empty((n, 3))
+        rate = np.empty((n, 3))
+        for k, t in enumerate(times):
+            vk = np.asarray(func(float(t)), dtype=float).reshape(-1)
+            if vk.shape != (3,) or not np.all(np.isfinite(vk)):
+                raise ConfigError(
+                    f"current(t) must return 3 finite numbers (NED, m/s); at t = {t:g} s it gave {vk!r}"
+                )
+            v[k] = vk
+            ahead = np.asarray(func(float(t) + h), dtype=float)
+            behind = np.asarray(func(float(t) - h), dtype=float)
+            rate[k] = (ahead - behind) / (2 * h)
+        if not np.all(np.isfinite(rate)):
+            raise ConfigError("current(t): its rate (central difference) is not finite")
+        data = np.concatenate([[n, float(t0), 0.5 * float(dt)], v.ravel(), rate.ravel()])
+        return cls(ok.M_SERIES, data, description="function of time", **kw)
 
     # ---- the compiled twin ------------------------------------------------------------------
     def params(self) -> np.ndarray:

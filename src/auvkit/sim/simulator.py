@@ -281,14 +281,17 @@ def simulate(
     method : str
         ``"rk4"`` (fixed step) or a ``scipy.integrate.solve_ivp`` method name.
     engine : {"auto", "compiled", "python"}
-        ``"auto"`` runs compiled when every block has a compiled twin and the environment is
-        constant, otherwise Python.
+        ``"auto"`` runs compiled when every block has a compiled twin and ``tau_e`` is not a
+        function of time, otherwise Python.
     actuator : Actuator, optional
         Maps commanded to applied wrench; ideal by default.
     current : (3,) array, callable ``t -> (3,)`` or OceanCurrent, optional
-        Irrotational ocean current in NED (m/s): constant, a function of time (Python engine
-        only) or an :class:`auvkit.ocean.OceanCurrent` (depth profile, Gauss-Markov, gridded
-        field, waves; both engines). With an OceanCurrent the current at the vehicle is
+        Irrotational ocean current in NED (m/s): constant, a function of time or an
+        :class:`auvkit.ocean.OceanCurrent` (depth profile, Gauss-Markov, gridded field, waves),
+        all in both engines. A function of time is called at the RK4 stage times (with its rate
+        by a central difference); the compiled engine tabulates it at those times first
+        (:meth:`auvkit.ocean.OceanCurrent.time_series`), so both engines see the same values.
+        With an OceanCurrent the current at the vehicle is
         logged as the signals ``current_n``, ``current_e``, ``current_d`` (m/s).
     tau_e : (6,) array or callable ``t -> (6,)``, optional
         External disturbance wrench, body frame (N, N m).
@@ -352,16 +355,23 @@ def simulate(
 
     if engine not in ("auto", "compiled", "python"):
         raise ConfigError(f"engine must be 'auto', 'compiled' or 'python', got {engine!r}")
-    constant_env = cur[0] is None and dist[0] is None
     pipe = None
-    if method == "rk4" and constant_env and engine != "python":
+    tabulated = False  # a current given as a function of time, tabulated for the compiled engine
+    if method == "rk4" and dist[0] is None and engine != "python":
         from auvkit.sim.pipeline import build_pipeline
 
+        pipe_ocean = ocean
+        if cur[0] is not None:
+            pipe_ocean = OceanCurrent.time_series(cur[0], float(t0), float(dt), n_steps)
+            tabulated = True
         p = vehicle.params(current=cur[1], tau_e=dist[1])
-        pipe = build_pipeline(p, controller, actuator, sensor=sensor, ocean=ocean, key=key)
+        pipe = build_pipeline(p, controller, actuator, sensor=sensor, ocean=pipe_ocean, key=key)
+        if pipe is None:
+            tabulated = False
     if engine == "compiled" and pipe is None:
         raise ConfigError(
-            "the compiled engine needs method='rk4', blocks with compiled twins and a constant environment"
+            "the compiled engine needs method='rk4', blocks with compiled twins and a disturbance "
+            "tau_e that is constant"
         )
 
     loop: _Loop | None = None
@@ -371,11 +381,11 @@ def simulate(
         t, z, tau_cmd, tau, forces, sig = logs.t, logs.z, logs.tau_cmd, logs.tau, logs.forces, logs.signals
         n_valid = _rows_valid(logs.n_valid, n_steps, stride, t.shape[0])
         engine_used = "compiled"
-        vcur = logs.y[:, :3] if ocean is not None else None
+        vcur = logs.y[:, :3] if ocean is not None and not tabulated else None
         from auvkit.core.closed_loop import D_OCEAN
         from auvkit.core.ocean_kernels import O_OUT
 
-        left = bool(logs.end.d[D_OCEAN + O_OUT]) if ocean is not None else False
+        left = bool(logs.end.d[D_OCEAN + O_OUT]) if ocean is not None and not tabulated else False
     else:
         nz = z0.shape[0]
         nf = len(actuator.force_names)
