@@ -1,8 +1,9 @@
 """Compiled batch kernels: many pipeline runs, one per row, spread over the cores.
 
 Each row runs the one compiled closed loop :func:`auvkit.core.closed_loop.run_pipeline` on its
-own parameters (``KS[r]``, ``Z0[r]``, ``P[r]``, ``CP[r]``, ``AP[r]``, ``SP[r]``, ``D[r]``,
-``KEYS[r]``); the actuator dynamics, guidance and ocean parameters are shared. The loop is
+own parameters (``KS[r]``, ``Z0[r]``, ``P[r]``, ``CP[r]``, ``AP[r]``, ``UP[r]`` (actuator
+dynamics: a run's thruster failure times are in it), ``SP[r]``, ``D[r]``, ``KEYS[r]``); the
+guidance and ocean parameters are shared. The loop is
 compiled once for every kind (the kinds are run-time integers: no kind-specialised copies).
 The friendly layer is :func:`auvkit.studies.batch.run_batch`.
 """
@@ -24,9 +25,9 @@ def _row(
 ):  # pragma: no cover - compiled
     """Run row ``r`` of a batch: the one compiled closed loop on the row's parameters."""
     N_VALID[r] = run_pipeline(
-        KS[r], Z0[r], P[r], CP[r], AP[r], UP, WP, GP, SP[r], EP, D[r], KEYS[r], np.int64(0), t0, dt, n_steps,
-        sampled, stride, max_speed, max_rate, Z_LOG[r], TC_LOG[r], TA_LOG[r], F_LOG[r], SIG_LOG[r], G_LOG[r],
-        Y_LOG[r], Z_END[r],
+        KS[r], Z0[r], P[r], CP[r], AP[r], UP[r], WP, GP, SP[r], EP, D[r], KEYS[r], np.int64(0), t0, dt,
+        n_steps, sampled, stride, max_speed, max_rate, Z_LOG[r], TC_LOG[r], TA_LOG[r], F_LOG[r], SIG_LOG[r],
+        G_LOG[r], Y_LOG[r], Z_END[r],
     )
 
 

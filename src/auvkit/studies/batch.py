@@ -172,8 +172,9 @@ def run_batch(
         Spread the runs over the cores (a parallel loop); False runs them in this thread
         without the GIL (for callers that bring their own parallelism, e.g. dask threads).
     dkind, up, n_actuator_states : int, array, int
-        Actuator dynamics kind (:mod:`auvkit.core.thruster_dynamics`), its parameters (the same
-        for every run) and its number of states (the last columns of ``z0``).
+        Actuator dynamics kind (:mod:`auvkit.core.thruster_dynamics`), its parameters
+        (``(nu,)`` shared, or ``(N, nu)``: one row per run, e.g. with each run's thruster
+        failure) and its number of states (the last columns of ``z0``).
     ocean : OceanCurrent, optional
         A changing current (:class:`auvkit.ocean.OceanCurrent`), the same field for every run
         (its Gauss-Markov part drawn from each run's key); the current at each vehicle is
@@ -222,9 +223,7 @@ def run_batch(
     KS[:, cl.K_SENSOR] = np.where(np.any(NOISE != 0, axis=1), sk.NOISY, sk.TRUE)
     if NA is not None:
         KS[:, cl.K_DYNAMICS] = int(dkind)
-    UP = NA[0].copy() if NA is not None else np.zeros(1)
-    if NA is not None and np.any(NA != NA[0]):
-        raise ConfigError("batch: the actuator-dynamics parameters must be the same for every run")
+    UP = np.ascontiguousarray(NA) if NA is not None else np.zeros((n, 1))
     Z_LOG = np.zeros((n, m, nz))
     TC = np.zeros((n, m, 6))
     TA = np.zeros((n, m, 6))

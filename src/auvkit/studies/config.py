@@ -267,12 +267,20 @@ class ActuatorConfig(_Strict):
 
     ``ideal``: exactly. ``allocation``: allocated to the vehicle's thrusters over ``dofs``
     (minimum norm, eq. 59, within the force limits when ``limits``); the thrusters' full
-    wrench reaches the plant. Needed for thruster failures.
+    wrench reaches the plant. Needed for thruster failures. ``lag``: each thruster's force
+    follows its command with the first-order time constant of the vehicle file.
     """
 
     type: Literal["ideal", "allocation"] = "ideal"
     dofs: list[_DOFS] = Field(default=["surge", "heave", "roll", "pitch", "yaw"], min_length=1, max_length=6)
     limits: bool = True
+    lag: bool = False  # first-order thrust lag with the vehicle file's thruster time constants
+
+    @model_validator(mode="after")
+    def _lag(self) -> ActuatorConfig:
+        if self.lag and self.type != "allocation":
+            raise ValueError("lag = true needs type = 'allocation' (the lag is the thrusters')")
+        return self
 
 
 class ThrusterFailureConfig(_Strict):
@@ -341,6 +349,30 @@ class UncertaintyConfig(_Strict):
         return v
 
 
+class EnvironmentConfig(_Strict):
+    """``[environment]``: a changing ocean current shared by every run of the study.
+
+    ``current`` is one of the scenario files' current models (``type = "uniform"``,
+    ``"profile"`` or ``"grid"``, each with optional ``gauss_markov`` and ``waves``:
+    :mod:`auvkit.scenario.file`, docs/ocean.md); its Gauss-Markov part is drawn from each run's
+    key, so runs differ and a run does not depend on its chunk. A gridded field must cover
+    the runs' region (the reference's path and the initial perturbation, with its margin).
+    """
+
+    current: Any = None
+
+    @field_validator("current", mode="before")
+    @classmethod
+    def _model(cls, v: Any) -> Any:
+        if v is None:
+            return v
+        from pydantic import TypeAdapter
+
+        from auvkit.scenario.file import CurrentModel
+
+        return TypeAdapter(CurrentModel).validate_python(v)
+
+
 class MetricsConfig(_Strict):
     """``[metrics]``: success criteria and the evaluation window.
 
@@ -372,6 +404,7 @@ class StudyConfig(_Strict):
     initial: InitialConfig = InitialConfig()
     actuator: ActuatorConfig = ActuatorConfig()
     uncertainty: UncertaintyConfig = UncertaintyConfig()
+    environment: EnvironmentConfig = EnvironmentConfig()
     metrics: MetricsConfig = MetricsConfig()
 
     @model_validator(mode="after")
@@ -381,6 +414,13 @@ class StudyConfig(_Strict):
             raise ValueError(f"metrics.window_start = {ws} s is not before simulation.t_final")
         if self.uncertainty.thruster_failure is not None and self.actuator.type != "allocation":
             raise ValueError("uncertainty.thruster_failure needs [actuator] type = 'allocation'")
+        if self.environment.current is not None and (
+            self.uncertainty.current_speed is not None or self.uncertainty.current_direction_deg is not None
+        ):
+            raise ValueError(
+                "environment.current (a current model) and uncertainty.current_speed/direction (a "
+                "constant current per run) exclude each other; give only one"
+            )
         if self.controller.type == "pd" and self.reference.type != "hold":
             raise ValueError("controller.type = 'pd' holds a pose: it needs reference.type = 'hold'")
         from auvkit.sim.simulator import check_storage
@@ -406,6 +446,11 @@ class StudyConfig(_Strict):
         data["study"].pop("chunk_runs", None)
         data["study"].pop("runs", None)  # more runs extend a study: the first ones stay the same
         data["study"].pop("description", None)
+        # options added later leave the fingerprints of studies that do not use them unchanged
+        if data.get("environment", {}).get("current") is None:
+            data.pop("environment", None)
+        if not data.get("actuator", {}).get("lag", False):
+            data.get("actuator", {}).pop("lag", None)
         text = json.dumps(data, sort_keys=True)
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 
@@ -465,4 +510,10 @@ def load_study(name_or_path: str | Path) -> StudyConfig:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{source}: not valid TOML: {exc}") from None
+    # a gridded current's file is relative to the study file (as in scenario files)
+    cur = data.get("environment", {}).get("current") if isinstance(data.get("environment"), dict) else None
+    if isinstance(cur, dict) and isinstance(cur.get("file"), str) and path.exists():
+        f = Path(cur["file"])
+        if not f.is_absolute():
+            cur["file"] = str(path.resolve().parent / f)
     return parse_study(data, source)

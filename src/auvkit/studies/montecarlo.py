@@ -310,7 +310,30 @@ def _actuator(setup: StudySetup, s: RunSample) -> Actuator:
     from auvkit.allocation.actuator import ThrustAllocator, ThrusterFailure
 
     failures = [ThrusterFailure(s.failed_thruster, s.failure_time)] if s.failed_thruster else []
-    return ThrustAllocator(setup.vehicle, tuple(a.dofs), limits=a.limits, failures=failures)
+    return ThrustAllocator(setup.vehicle, tuple(a.dofs), limits=a.limits, failures=failures, lag=a.lag)
+
+
+def study_ocean(setup: StudySetup) -> Any:
+    """The study's changing current (an :class:`auvkit.ocean.OceanCurrent`), or None.
+
+    A gridded field is cropped to (and checked against) the region the runs can reach: the
+    reference on the log grid and the initial position, widened by the largest initial
+    position perturbation the study can draw.
+    """
+    cfg = setup.cfg
+    model = cfg.environment.current
+    if model is None:
+        return None
+    pts = np.vstack([setup.ref_position, np.asarray(cfg.initial.position, dtype=float)[None, :],
+                     setup.ref_start[None, :3]])
+    spread = 0.0
+    d = cfg.uncertainty.initial_position
+    if d is not None:
+        lo, hi = d.bounds()
+        spread = max(abs(lo), abs(hi))
+    run = {"lo": pts.min(axis=0) - spread, "hi": pts.max(axis=0) + spread, "t0": 0.0,
+           "t1": cfg.simulation.t_final}
+    return model.build(None, run)  # load_study made a grid file's path absolute
 
 
 def _noise(cfg: StudyConfig) -> np.ndarray:
@@ -434,6 +457,7 @@ def run_chunk(
     z0s: list[np.ndarray] = []
     ps: list[np.ndarray] = []
     aps: list[np.ndarray] = []
+    ups: list[np.ndarray | None] = []
     acts: list[Actuator] = []
     keys: list[np.uint64] = []
     names = setup.vehicle.thrusters.names
@@ -442,9 +466,9 @@ def run_chunk(
         try:
             s = sample_run(cfg, i, names)
             row.update(s.columns())
-            z0 = _initial_state(setup, s)
             p = _plant(setup, s)
             act = _actuator(setup, s)
+            z0 = np.concatenate([_initial_state(setup, s), act.initial_state()])
             aspec = act.compiled_spec()
             if aspec is None:
                 raise ConfigError("the actuator has no compiled twin")
@@ -454,6 +478,8 @@ def run_chunk(
             z0s.append(z0)
             ps.append(p)
             aps.append(aspec.params)
+            dyn = act.dynamics_spec() if hasattr(act, "dynamics_spec") else None
+            ups.append(None if dyn is None else np.asarray(dyn.params, dtype=float))
             acts.append(act)
             keys.append(s.key)
             ok_idx.append(i - start)
@@ -475,6 +501,12 @@ def run_chunk(
         for j, a in enumerate(aps):
             AP[j, : a.shape[0]] = a
         noise = _noise(cfg)
+        lag = [u for u in ups if u is not None]
+        dyn_kw: dict[str, Any] = {}
+        if lag:
+            from auvkit.core.thruster_dynamics import LAG
+
+            dyn_kw = {"dkind": LAG, "up": np.array(lag), "n_actuator_states": int(acts[0].n_states)}
         b = run_batch(
             np.array(z0s),
             np.array(ps),
@@ -493,6 +525,8 @@ def run_chunk(
             keys=np.array(keys, dtype=np.uint64),
             stride=stride,
             parallel=parallel,
+            ocean=study_ocean(setup),
+            **dyn_kw,
         )
         for j, local in enumerate(ok_idx):
             row = rows[local]

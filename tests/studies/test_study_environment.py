@@ -1,0 +1,116 @@
+"""Study files with thrust lag and a changing ocean: each run equals simulate() of that run."""
+
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+import pytest
+
+from auvkit.errors import ConfigError
+from auvkit.sim import simulate
+from auvkit.studies import montecarlo
+from auvkit.studies.config import load_study, parse_study
+from auvkit.studies.montecarlo import run_chunk, sample_run
+
+BASE = {
+    "study": {"name": "env", "runs": 6, "seed": 9, "chunk_runs": 6},
+    "simulation": {"t_final": 6.0, "dt": 0.02, "log_interval": 0.2},
+    "controller": {"type": "pd"},
+    "reference": {"type": "hold", "position": [0.5, 0.0, 0.3]},
+    "actuator": {"type": "allocation", "dofs": ["surge", "heave", "roll", "pitch", "yaw"], "lag": True},
+    "uncertainty": {
+        "added_mass": 0.3,
+        "thruster_failure": {"probability": 0.6, "time": {"dist": "uniform", "low": 1.0, "high": 4.0}},
+    },
+    "environment": {
+        "current": {
+            "type": "profile", "depths": [0.0, 5.0], "north": [0.15, 0.0], "east": [0.0, 0.1],
+            "gauss_markov": {"time_constant": 20.0, "sigma": [0.03, 0.03, 0.0]},
+        }
+    },
+    "metrics": {"settling_band": 0.3, "max_rms_error": 0.3, "window_start": 3.0},
+}
+
+
+@pytest.fixture(scope="module")
+def vehicle():
+    """bandara with a 0.3 s thrust time constant (its file gives none)."""
+    import dataclasses
+
+    from auvkit import load_vehicle
+
+    v = load_vehicle("bandara")
+    return dataclasses.replace(v, thrusters=dataclasses.replace(v.thrusters, time_constants=np.full(6, 0.3)))
+
+
+def _single(cfg, index, vehicle):
+    """simulate() of run ``index``: its plant, actuator (failure, lag), current and key."""
+    setup = montecarlo.prepare(cfg, vehicle)
+    s = sample_run(cfg, index, setup.vehicle.thrusters.names)
+    plant = setup.vehicle.scaled(mass=s.mass, added_mass=s.added_mass, linear_damping=s.damping,
+                                 quadratic_damping=s.damping)
+    act = montecarlo._actuator(setup, s)
+    x0 = montecarlo._initial_state(setup, s)[:13]
+    return s, simulate(plant, setup.controller, t_final=cfg.simulation.t_final, dt=cfg.simulation.dt, x0=x0,
+                       actuator=act, current=montecarlo.study_ocean(setup), key=int(s.key), engine="compiled",
+                       on_divergence="return")
+
+
+def test_a_run_with_lag_failure_and_changing_current_is_the_single_run(vehicle):
+    cfg = parse_study(copy.deepcopy(BASE))
+    chunk = run_chunk(cfg, 0, 6, vehicle=vehicle)
+    stride = cfg.simulation.stride
+    failed = [i for i in range(6) if chunk.columns["failed_thruster"][i]]
+    assert failed and len(failed) < 6  # some runs lose a thruster (each at its own time, in the lag's data)
+    for i in range(6):
+        s, ref = _single(cfg, i, vehicle)
+        n = min(chunk.position.shape[1], ref.x[::stride].shape[0])
+        np.testing.assert_array_equal(chunk.position[i, :n], ref.x[::stride, :3].astype(np.float32)[:n])
+    # negative controls: without the lag, and in still water, the runs differ
+    no_lag = copy.deepcopy(BASE)
+    no_lag["actuator"]["lag"] = False
+    a = run_chunk(parse_study(no_lag), 0, 6, vehicle=vehicle)
+    still = copy.deepcopy(BASE)
+    del still["environment"]
+    b = run_chunk(parse_study(still), 0, 6, vehicle=vehicle)
+    ok = ~np.isnan(chunk.position[:, -1, 0])
+    assert np.nanmax(np.abs(a.position - chunk.position)) > 1e-4
+    assert np.nanmax(np.abs(b.position[ok, -1] - chunk.position[ok, -1])) > 1e-3
+
+
+def test_bad_study_environment_and_lag_are_named():
+    data = copy.deepcopy(BASE)
+    data["environment"]["current"]["type"] = "swirl"
+    with pytest.raises(ConfigError, match="environment.current"):
+        parse_study(data, "s.toml")
+    data = copy.deepcopy(BASE)
+    data["uncertainty"]["current_speed"] = {"dist": "fixed", "value": 0.1}
+    with pytest.raises(ConfigError, match="exclude each other"):
+        parse_study(data, "s.toml")
+    data = copy.deepcopy(BASE)
+    data["actuator"] = {"type": "ideal", "lag": True}
+    del data["uncertainty"]["thruster_failure"]
+    with pytest.raises(ConfigError, match="lag = true needs type = 'allocation'"):
+        parse_study(data, "s.toml")
+
+
+def test_a_gridded_current_file_is_relative_to_the_study_file(tmp_path):
+    import xarray as xr
+
+    x = np.linspace(-20.0, 20.0, 5)
+    depth = np.array([0.0, 10.0])
+    u = np.full((2, 5, 5), 0.1)
+    ds = xr.Dataset({"u": (("depth", "y", "x"), u), "v": (("depth", "y", "x"), 0.0 * u)},
+                    coords={"x": x, "y": x, "depth": depth})
+    ds.to_netcdf(tmp_path / "field.nc")
+    text = (
+        '[study]\nname = "g"\nruns = 2\nseed = 1\n[simulation]\nt_final = 2.0\ndt = 0.02\nlog_interval = 0.5\n'
+        '[reference]\ntype = "hold"\nposition = [0.5, 0.0, 0.3]\n'
+        '[environment.current]\ntype = "grid"\nfile = "field.nc"\n'
+    )
+    (tmp_path / "g.toml").write_text(text)
+    cfg = load_study(tmp_path / "g.toml")
+    assert cfg.environment.current.file == str(tmp_path / "field.nc")
+    chunk = run_chunk(cfg, 0, 2)
+    assert chunk.columns["status"] == ["ok", "ok"]
