@@ -105,7 +105,8 @@ def test_a_gridded_current_file_is_relative_to_the_study_file(tmp_path):
                     coords={"x": x, "y": x, "depth": depth})
     ds.to_netcdf(tmp_path / "field.nc")
     text = (
-        '[study]\nname = "g"\nruns = 2\nseed = 1\n[simulation]\nt_final = 2.0\ndt = 0.02\nlog_interval = 0.5\n'
+        '[study]\nname = "g"\nruns = 2\nseed = 1\n'
+        '[simulation]\nt_final = 2.0\ndt = 0.02\nlog_interval = 0.5\n'
         '[reference]\ntype = "hold"\nposition = [0.5, 0.0, 0.3]\n'
         '[environment.current]\ntype = "grid"\nfile = "field.nc"\n'
     )
