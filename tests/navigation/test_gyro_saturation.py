@@ -1,0 +1,35 @@
+"""Why the tactical and industrial IMUs do worse than the consumer one in the mission: gyro range."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from auvkit.navigation import missions
+from auvkit.sensors import datasheets
+
+
+def _median_nav_error(study, grade: str) -> float:
+    return next(r["nav_error_rms_m_median"] for r in study.table() if r["grade"] == grade)
+
+
+def test_the_mission_spins_faster_than_the_hg4930_gyro_range() -> None:
+    from auvkit.scenario.file import load_scenario
+
+    scen, base, src = load_scenario("mission")
+    res = scen.build(base, src).run(t_final=40.0)
+    peak = np.degrees(np.max(np.abs(res.x[:, 10:13]), axis=0))
+    assert peak[2] > datasheets.IMUS["hg4930"]["gyro_range_deg_s"]  # yaw rate > +-200 deg/s
+    assert peak[2] > datasheets.IMUS["adis16495"]["gyro_range_deg_s"]
+
+
+def test_widening_the_gyro_range_restores_the_grades(monkeypatch) -> None:
+    """Control: the same runs with +-2000 deg/s gyros navigate well; as shipped they do not."""
+    kw = dict(grades=("tactical", "industrial"), n_runs=3, stride=50, duration=60.0)
+    shipped = missions.grade_study("mission", **kw)
+    for name in ("hg4930", "adis16495"):
+        monkeypatch.setitem(datasheets.IMUS, name, {**datasheets.IMUS[name], "gyro_range_deg_s": 2000.0})
+    wide = missions.grade_study("mission", **kw)
+    for grade in ("tactical", "industrial"):
+        assert _median_nav_error(wide, grade) < 0.75 * _median_nav_error(shipped, grade)
+    assert _median_nav_error(shipped, "industrial") > 5.0  # saturated: lost
+    assert _median_nav_error(wide, "industrial") < 1.0
