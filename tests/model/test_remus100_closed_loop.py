@@ -156,17 +156,12 @@ def test_min_speed_is_validated():
 
 @pytest.mark.slow
 def test_survey_engines_agree():
-    """The guided loop with the fin stage and the speed floor in both engines.
-
-    The Python guided loop re-evaluates the held guidance on the RK4 stage states where the
-    compiled one holds the grid point's output, so the two agree to the guided loop's own
-    tolerance (as tests/allocation/test_mission.py), not to rounding; the fin stage itself is
-    held equal to ~1e-9 in tests/allocation/test_surfaces_pipeline.py.
-    """
+    """The guided loop with the fin stage and the speed floor: both engines give the same run."""
     kw = dict(t_final=100.0)  # through the first turn, where the floor acts
     a = _survey().run(engine="compiled", **kw)
     b = _survey().run(engine="python", **kw)
     assert a.meta["engine"] == "compiled" and b.meta["engine"] == "python"
     assert a.meta["guidance"] == b.meta["guidance"] == "LOSGuidance"
-    np.testing.assert_allclose(a.position, b.position, atol=0.05)  # m, after 140 m of path
+    np.testing.assert_allclose(a.x, b.x, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(a.xa, b.xa, rtol=0, atol=1e-9)
     assert a.nu[:, 0].min() > 0.9 and b.nu[:, 0].min() > 0.9
