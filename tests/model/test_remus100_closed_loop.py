@@ -8,16 +8,25 @@
 * The adaptive law steers the vehicle by fins: it holds the depth by the stern planes and the
   track by the rudder within stated bounds; a rudder that gets no yaw command (the allocator
   not asked for yaw) fails them.
+* The steady turning circle at a fixed rudder agrees with the model's own equilibrium. This is
+  a consistency check of the simulated response, not a published one: no turning circle or
+  depth step of the REMUS 100 with numbers to compare was found (Prestero 2001 compares his
+  model with field runs in figures only; Fossen's remus100 states the 2.5 m/s at 1525 rpm that
+  tests/model/test_remus100.py checks). See docs/model.md.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import tomllib
 from importlib import resources
 
 import numpy as np
 import pytest
+from scipy.optimize import fsolve
 
+from auvkit import load_vehicle
+from auvkit.core import surface_kernels as sk
 from auvkit.errors import ConfigError
 from auvkit.model.kinematics import quat_to_rot
 from auvkit.scenario.file import parse_scenario
@@ -165,3 +174,68 @@ def test_survey_engines_agree():
     np.testing.assert_allclose(a.x, b.x, rtol=0, atol=1e-9)
     np.testing.assert_allclose(a.xa, b.xa, rtol=0, atol=1e-9)
     assert a.nu[:, 0].min() > 0.9 and b.nu[:, 0].min() > 0.9
+
+
+RUDDER = np.radians(15.0)  # rad, steady rudder (the limit is 20 deg)
+RATE = 1200.0 / 60.0  # rev/s, propeller
+
+
+def _steady_turn(v):
+    """The model's steady turn at RUDDER and RATE: nu' = 0 for a constant yaw rate psi'.
+
+    Unknowns (u, v, w (m/s), phi, theta (rad), psi' (rad/s)); the body rates of a steady turn
+    about the vertical are psi' (-sin theta, sin phi cos theta, cos phi cos theta) (Fossen 2021
+    eq. 2.29 with phi' = theta' = 0). Returns (unknowns, diameter 2 V_h / psi' (m), residual).
+    """
+
+    def accel(y):
+        u, sv, w, phi, th, r = y
+        nu = np.array([u, sv, w, -r * np.sin(th), r * np.sin(phi) * np.cos(th), r * np.cos(phi) * np.cos(th)])
+        x = make_state(attitude=[phi, th, 0.0])
+        return v.acceleration(x[:7], nu, v.surfaces.wrench(nu, np.array([RUDDER, 0.0, RATE])))
+
+    y, info, ok, msg = fsolve(accel, [1.5, 0.0, 0.0, 0.0, 0.0, 0.2], xtol=1e-13, full_output=True)
+    assert ok == 1, msg
+    vn = quat_to_rot(make_state(attitude=[y[3], y[4], 0.0])[3:7]) @ y[:3]
+    return y, 2.0 * np.hypot(vn[0], vn[1]) / y[5], float(np.abs(info["fvec"]).max())
+
+
+def _simulated_turn(v, t_final=300.0, dt=0.02):
+    """Diameter (m) of the circle the compiled plant flies over its last 100 s, and its spread."""
+    n = int(round(t_final / dt))
+    xs = np.empty((n + 1, 13))
+    ps = np.empty((n + 1, 3))
+    x0 = make_state(velocity=[1.5, 0, 0, 0, 0, 0])
+    sk.rk4_surface_open_loop(x0, np.array([0.0, 0.0, RATE]), np.tile([RUDDER, 0.0, RATE], (n, 1)), v.params(),
+                             v.surfaces.pack(), dt, xs, ps)
+    P = xs[-int(100.0 / dt) :, :2]
+    A = np.c_[2.0 * P, np.ones(len(P))]
+    c = np.linalg.lstsq(A, (P**2).sum(axis=1), rcond=None)[0]
+    radii = np.linalg.norm(P - c[:2], axis=1)
+    return 2.0 * radii.mean(), float(np.ptp(radii))
+
+
+@pytest.fixture(scope="module")
+def remus():
+    return load_vehicle("remus100")
+
+
+def test_steady_turning_circle_equals_the_model_equilibrium(remus):
+    """15 deg rudder, 1200 rpm, from 1.5 m/s: after 200 s the vehicle flies the equilibrium circle."""
+    y, d_eq, resid = _steady_turn(remus)
+    assert resid < 1e-12
+    assert y[5] > 0 and 1.5 < y[0] < 2.5  # a starboard turn, slower than straight running at this rate
+    d_sim, spread = _simulated_turn(remus)
+    assert spread < 1e-6  # a circle: the transient has died out
+    assert abs(d_sim / d_eq - 1.0) < 1e-6, (d_sim, d_eq)
+    assert 20.0 < d_eq < 40.0  # m (31.6 m = 20 vehicle lengths, at 1.94 m/s)
+
+
+def test_turning_circle_negative_control(remus):
+    """A plant whose rudder has one fin's area (S_fin instead of the source's 2 S_fin) flies a
+    circle the model's equilibrium rejects."""
+    _, d_eq, _ = _steady_turn(remus)
+    fin0, fin1 = remus.surfaces.fins
+    srf = dataclasses.replace(remus.surfaces, fins=(dataclasses.replace(fin0, area=fin0.area / 2), fin1))
+    d_bad, spread = _simulated_turn(dataclasses.replace(remus, surfaces=srf))
+    assert spread < 1e-3 and abs(d_bad / d_eq - 1.0) > 0.2, (d_bad, d_eq)
