@@ -5,7 +5,11 @@ machine code in auvkit's cache folder (:mod:`auvkit._numba_cache`); later runs l
 milliseconds. A compilation on a cold cache takes seconds to a minute, so the user is told,
 once per group of kernels and process, what is being compiled and roughly for how long::
 
-    auvkit: compiling the closed-loop kernels (first run only, about 10 s)...
+    auvkit: compiling the closed-loop kernels (first run only, about 140 s on 2 cores)...
+
+The figure is the one this machine measured the last time it compiled that group cold (kept in
+``compile-times.json`` beside the cache folders, so an upgrade of auvkit, which starts a new
+cache folder, is told the truth), or a figure measured on a 2-core machine before that.
 
 The notice listens to numba's ``numba:compile`` event (:mod:`numba.core.event`), which numba
 fires only on a cache miss, and speaks for the outermost auvkit function being compiled (the
@@ -22,21 +26,84 @@ from typing import Any
 
 __all__ = ["GROUPS", "install", "log"]
 
-#: module of the outermost compiled function -> (what is compiled, about how long on 2 cores, s)
-#: (measured cold, one process at a time, by ``auvkit bench --only coldstart``)
+#: module of the outermost compiled function -> (what is compiled, about how long, s): the
+#: figures a machine says before it has measured its own (see :func:`measured`). Measured cold on
+#: a quiet 2-core 2.0 GHz Xeon (KVM) on 2026-12-16 from numba's compile events in the README
+#: example: the closed loop 135 s of CPU (182 s wall with another process running), and, as the
+#: inclusive times of their entry points within it, the adaptive controller 25 s, allocation 7 s,
+#: trajectory and guidance 3 s each. The batch and guided-mission figures were not measured alone
+#: (rough: the batch entry point on top of a compiled closed loop).
 GROUPS: dict[str, tuple[str, float]] = {
-    "auvkit.core.closed_loop": ("the closed-loop kernels", 10.0),
-    "auvkit.core.adaptive_kernels": ("the adaptive-controller kernels", 5.0),
-    "auvkit.studies.batch": ("the batch kernels", 20.0),
+    "auvkit.core.closed_loop": ("the closed-loop kernels", 140.0),
+    "auvkit.core.adaptive_kernels": ("the adaptive-controller kernels", 25.0),
+    "auvkit.studies.batch": ("the batch kernels", 30.0),
     "auvkit.allocation.guided": ("the guided-mission kernels", 15.0),
-    "auvkit.core.allocation_kernels": ("the thrust-allocation kernels", 5.0),
-    "auvkit.guidance": ("the guidance kernels", 2.0),
-    "auvkit.core.trajectory_kernels": ("the trajectory kernels", 2.0),
+    "auvkit.core.allocation_kernels": ("the thrust-allocation kernels", 7.0),
+    "auvkit.guidance": ("the guidance kernels", 3.0),
+    "auvkit.core.trajectory_kernels": ("the trajectory kernels", 3.0),
 }
 _DEFAULT = ("auvkit's compiled kernels", 5.0)
 
 #: (group, seconds) of every outermost auvkit compilation in this process, in order
 log: list[tuple[str, float]] = []
+
+#: file beside the cache folders (one per auvkit version) with this machine's measured times
+TIMES_FILE = "compile-times.json"
+_measured: dict[str, float] | None = None
+_saver_registered = False
+
+
+def _times_path() -> Any:
+    from auvkit import _numba_cache
+
+    folder = _numba_cache.configured_folder()
+    return None if folder is None else folder.parent / TIMES_FILE
+
+
+def measured() -> dict[str, float]:
+    """Seconds each group took to compile the last time this machine compiled it cold ({} if never)."""
+    global _measured
+    if _measured is None:
+        _measured = {}
+        path = _times_path()
+        try:
+            import json
+
+            data = json.loads(path.read_text(encoding="utf-8")) if path is not None else {}
+            _measured = {str(k): float(v) for k, v in data.items() if isinstance(v, int | float)}
+        except (OSError, ValueError, AttributeError):
+            _measured = {}
+    return _measured
+
+
+def _save() -> None:
+    """At exit: this process's compile times per group into :data:`TIMES_FILE` (best effort)."""
+    import json
+
+    path = _times_path()
+    if path is None or not log:
+        return
+    totals: dict[str, float] = {}
+    for what, seconds in log:
+        totals[what] = totals.get(what, 0.0) + seconds
+    data = dict(measured())
+    data.update({k: round(v, 2) for k, v in totals.items() if v >= 0.01})
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        tmp.write_text(json.dumps(data, indent=1, sort_keys=True), encoding="utf-8")
+        os.replace(tmp, path)
+    except OSError:
+        try:
+            tmp.unlink()
+        except OSError:
+            pass
+
+
+def _estimate(what: str, default: float) -> str:
+    seen = measured().get(what)
+    if seen is not None:
+        return f"about {max(seen, 1.0):.0f} s, as measured on this machine"
+    return f"about {default:.0f} s on 2 cores"
 
 _said: set[str] = set()
 _local = threading.local()
@@ -75,7 +142,7 @@ def _listener_class() -> type:
                 what, seconds = _group(module)
                 if what not in _said and not os.environ.get("AUVKIT_QUIET_COMPILE"):
                     _said.add(what)
-                    print(f"auvkit: compiling {what} (first run only, about {seconds:.0f} s)...",
+                    print(f"auvkit: compiling {what} (first run only, {_estimate(what, seconds)})...",
                           file=sys.stderr, flush=True)
 
         def on_end(self, event: Any) -> None:
@@ -85,6 +152,12 @@ def _listener_class() -> type:
             outer, module, t0 = stack.pop()
             if outer:
                 log.append((_group(module)[0], time.perf_counter() - t0))
+                global _saver_registered
+                if not _saver_registered:
+                    import atexit
+
+                    _saver_registered = True
+                    atexit.register(_save)
 
     return CompileNotice
 

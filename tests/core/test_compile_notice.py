@@ -42,3 +42,22 @@ def test_cold_run_says_once_on_stderr_warm_run_says_nothing(tmp_path):
     warm = _run(tmp_path, tmp_path / "cache")
     assert "compiling" not in warm.stderr  # loaded from the cache: no notice
     assert warm.stdout == "result 1.0\n"
+
+
+def test_a_cold_compile_is_measured_and_the_next_cold_one_says_the_measured_time(tmp_path):
+    import json
+
+    cold = _run(tmp_path, tmp_path / "c2")
+    assert "on 2 cores" in cold.stderr  # never measured here: the shipped figure
+    times = json.loads((tmp_path / "c2" / "compile-times.json").read_text())
+    assert times and all(v > 0.0 for v in times.values())
+    # a new auvkit version (a new cache folder beside it) says what this machine measured
+    for sub in (tmp_path / "c2").iterdir():
+        if sub.is_dir():
+            import shutil
+
+            shutil.rmtree(sub)
+    again = _run(tmp_path, tmp_path / "c2")
+    line = next(ln for ln in again.stderr.splitlines() if ln.startswith("auvkit: compiling"))
+    assert "as measured on this machine" in line
+    assert not any(p.name.endswith(".tmp") for p in (tmp_path / "c2").iterdir())
