@@ -90,8 +90,11 @@ def _strip_integrals(v, r, a, b):  # pragma: no cover - compiled
 
 
 @njit(cache=True, inline="always")
-def hull_forces(p, n0, n1, n2, wp, wq, wr):  # pragma: no cover - compiled
+def hull_forces(p, n0, n1, n2, wp, wq, wr, a0, a1, a2):  # pragma: no cover - compiled
     """Slender-hull terms added to f (N, N m) for the relative velocity nu_r = [n0..n2, wp, wq, wr].
+
+    ``(a0, a1, a2)`` are the first three rows of M_A nu_r (the caller's C_A(nu_r) nu_r has them;
+    they are read only when the Munk entries are dropped).
 
     * hull lift and drag against the angle of attack alpha = atan2(w_r, u_r) (Fossen 2021
       Sec. 8.4.2 after Beard & McLain 2012 eqs. 4.6-4.10): CL = CL_alpha alpha,
@@ -140,13 +143,6 @@ def hull_forces(p, n0, n1, n2, wp, wq, wr):  # pragma: no cover - compiled
     if fade != 0.0:
         f0 += (1.0 - math.exp(-fade * math.sqrt(ur2))) * p[L.DL] * n0
     if p[L.F_NOMUNK] != 0.0 and p[L.F_CA] != 0.0:
-        o = L.MA
-        a0 = p[o] * n0 + p[o + 1] * n1 + p[o + 2] * n2 + p[o + 3] * wp + p[o + 4] * wq + p[o + 5] * wr
-        a1 = p[o + 6] * n0 + p[o + 7] * n1 + p[o + 8] * n2 + p[o + 9] * wp + p[o + 10] * wq + p[o + 11] * wr
-        a2 = (
-            p[o + 12] * n0 + p[o + 13] * n1 + p[o + 14] * n2
-            + p[o + 15] * wp + p[o + 16] * wq + p[o + 17] * wr
-        )
         # the entries C_A[0,4], C_A[0,5], C_A[1,5], C_A[2,4], C_A[4,0], C_A[4,2], C_A[5,0], C_A[5,1]
         f0 += a2 * wq - a1 * wr
         f1 += a0 * wr
@@ -192,7 +188,15 @@ def generalized_forces(x, tau, p, R, nur, f):  # pragma: no cover - compiled
             s += p[L.DL + 6 * i + j] * vj + p[L.DQ + 6 * i + j] * abs(vj) * vj
         f[i] -= s
     if p[L.F_HULL] != 0.0:
-        h0, h1, h2, h3, h4, h5 = hull_forces(p, nur[0], nur[1], nur[2], nur[3], nur[4], nur[5])
+        o = L.MA
+        a0 = 0.0
+        a1 = 0.0
+        a2 = 0.0
+        for j in range(6):
+            a0 += p[o + j] * nur[j]
+            a1 += p[o + 6 + j] * nur[j]
+            a2 += p[o + 12 + j] * nur[j]
+        h0, h1, h2, h3, h4, h5 = hull_forces(p, nur[0], nur[1], nur[2], nur[3], nur[4], nur[5], a0, a1, a2)
         f[0] += h0
         f[1] += h1
         f[2] += h2
@@ -312,6 +316,9 @@ def plant_rhs_current(x, tau, p, vc0, vc1, vc2, ac0, ac1, ac2, xdot, s):  # prag
         f3 -= v * a2 - w * a1 + wq * b2 - wr * b1
         f4 -= w * a0 - u * a2 + wr * b0 - wp * b2
         f5 -= u * a1 - v * a0 + wp * b1 - wq * b0
+    a0 = 0.0  # the first rows of M_A nu_r, kept for the hull terms (Munk entries)
+    a1 = 0.0
+    a2 = 0.0
     if p[L.F_CA] != 0.0:
         # C_A(nu_r) nu_r, the same parametrisation on M_A
         o = L.MA
@@ -360,7 +367,7 @@ def plant_rhs_current(x, tau, p, vc0, vc1, vc2, ac0, ac1, ac2, xdot, s):  # prag
     f4 -= s[19]
     f5 -= s[20]
     if p[L.F_HULL] != 0.0:
-        h0, h1, h2, h3, h4, h5 = hull_forces(p, n0, n1, n2, wp, wq, wr)
+        h0, h1, h2, h3, h4, h5 = hull_forces(p, n0, n1, n2, wp, wq, wr, a0, a1, a2)
         f0 += h0
         f1 += h1
         f2 += h2

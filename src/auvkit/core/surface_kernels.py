@@ -171,25 +171,21 @@ def _point_velocity(nur, r0, r1, r2):  # pragma: no cover - compiled
 
 
 @njit(cache=True, inline="always")
-def _add_wrench(tau, r0, r1, r2, fx, fy, fz):  # pragma: no cover - compiled
-    tau[0] += fx
-    tau[1] += fy
-    tau[2] += fz
-    tau[3] += r1 * fz - r2 * fy
-    tau[4] += r2 * fx - r0 * fz
-    tau[5] += r0 * fy - r1 * fx
-
-
-@njit(cache=True, inline="always")
 def surfaces_wrench(nur, sp, pos, tau):  # pragma: no cover - compiled
     """Body wrench ``tau`` (6; N, N m) of the fins and propellers at positions ``pos``.
 
     ``nur`` is the relative velocity (6; :func:`relative_velocity`), ``pos`` the fin
     deflections (rad) followed by the propeller rates (rev/s). Thrusters are not included
-    (their forces are commands, see :func:`surfaces_allocate`). ``tau`` is overwritten.
+    (their forces are commands, see :func:`surfaces_allocate`). ``tau`` is overwritten. The sums
+    are kept in scalars and stored once (the same additions in the same order as accumulating
+    into ``tau``, without the stores that would make every later read of ``sp`` a reload).
     """
-    for j in range(6):
-        tau[j] = 0.0
+    t0 = 0.0
+    t1 = 0.0
+    t2 = 0.0
+    t3 = 0.0
+    t4 = 0.0
+    t5 = 0.0
     nf = int(sp[S_NF])
     npr = int(sp[S_NP])
     rho = sp[S_RHO]
@@ -221,7 +217,15 @@ def surfaces_wrench(nur, sp, pos, tau):  # pragma: no cover - compiled
         qs = 0.5 * rho * u2 * sp[o + FIN_AREA]
         ax = qs * (-cl * sb - cd * cb)  # along e_x
         ad = qs * (cl * cb - cd * sb)  # along d
-        _add_wrench(tau, r0, r1, r2, ax + ad * d0, ad * d1, ad * d2)
+        fx = ax + ad * d0
+        fy = ad * d1
+        fz = ad * d2
+        t0 += fx
+        t1 += fy
+        t2 += fz
+        t3 += r1 * fz - r2 * fy
+        t4 += r2 * fx - r0 * fz
+        t5 += r0 * fy - r1 * fx
     for i in range(npr):
         o = prop_offset(sp, i)
         r0 = sp[o + PR_POS]
@@ -243,11 +247,25 @@ def surfaces_wrench(nur, sp, pos, tau):  # pragma: no cover - compiled
             thrust = -kt * sp[o + PR_KT0] * n * n
             torque = -kq * sp[o + PR_KQ0] * n * n
         ft = (1.0 - sp[o + PR_TDED]) * thrust
-        _add_wrench(tau, r0, r1, r2, ft * d0, ft * d1, ft * d2)
+        fx = ft * d0
+        fy = ft * d1
+        fz = ft * d2
+        t0 += fx
+        t1 += fy
+        t2 += fz
+        t3 += r1 * fz - r2 * fy
+        t4 += r2 * fx - r0 * fz
+        t5 += r0 * fy - r1 * fx
         qm = sp[o + PR_SPIN] * sp[o + PR_QFRAC] * torque
-        tau[3] += qm * d0
-        tau[4] += qm * d1
-        tau[5] += qm * d2
+        t3 += qm * d0
+        t4 += qm * d1
+        t5 += qm * d2
+    tau[0] = t0
+    tau[1] = t1
+    tau[2] = t2
+    tau[3] = t3
+    tau[4] = t4
+    tau[5] = t5
 
 
 @njit(cache=True, inline="always")
@@ -523,17 +541,72 @@ def rk4_surface_open_loop(x0, pos0, cmds, p, sp, dt, x_out, pos_out):  # pragma:
     """Integrate the fin-steered plant under piecewise-constant commands ``cmds`` (n, m).
 
     Writes ``x_out`` (n + 1, 13) and ``pos_out`` (n + 1, m); no divergence check (a model
-    test harness and the benchmark's loop).
+    test harness and the benchmark's loop). The RK4 step of :func:`rk4_surface_step`, written
+    out on flat work vectors made once (no array views and no calls in the loop: the plant
+    stage is inlined), so the arithmetic is the same to the last bit.
     """
+    n = x0.shape[0]
     m = pos0.shape[0]
-    k = np.empty((5, x0.shape[0]))
-    kp = np.empty((5, max(m, 1)))
+    x = x0.copy()
+    pos = pos0.copy()
+    cmd = np.empty(m)
+    k0 = np.empty(n)
+    k1 = np.empty(n)
+    k2 = np.empty(n)
+    k3 = np.empty(n)
+    xt = np.empty(n)
+    q0 = np.empty(m)
+    q1 = np.empty(m)
+    q2 = np.empty(m)
+    q3 = np.empty(m)
+    pt = np.empty(m)
     s = np.empty(N_SCRATCH)
     nur = np.empty(6)
     tau = np.empty(6)
-    x_out[0] = x0
-    pos_out[0] = pos0
+    xq = x[3:7]
+    vc0 = p[L.VC]
+    vc1 = p[L.VC + 1]
+    vc2 = p[L.VC + 2]
+    half = 0.5 * dt
+    h6 = dt / 6.0
+    for j in range(n):
+        x_out[0, j] = x[j]
+    for j in range(m):
+        pos_out[0, j] = pos[j]
     for i in range(cmds.shape[0]):
-        rk4_surface_step(
-            x_out[i], pos_out[i], cmds[i], p, sp, dt, x_out[i + 1], pos_out[i + 1], k, kp, s, nur, tau
-        )
+        for j in range(m):
+            cmd[j] = cmds[i, j]
+        _stage(x, pos, cmd, p, sp, vc0, vc1, vc2, k0, q0, s, nur, tau)
+        for j in range(n):
+            xt[j] = x[j] + half * k0[j]
+        for j in range(m):
+            pt[j] = pos[j] + half * q0[j]
+        _stage(xt, pt, cmd, p, sp, vc0, vc1, vc2, k1, q1, s, nur, tau)
+        for j in range(n):
+            xt[j] = x[j] + half * k1[j]
+        for j in range(m):
+            pt[j] = pos[j] + half * q1[j]
+        _stage(xt, pt, cmd, p, sp, vc0, vc1, vc2, k2, q2, s, nur, tau)
+        for j in range(n):
+            xt[j] = x[j] + dt * k2[j]
+        for j in range(m):
+            pt[j] = pos[j] + dt * q2[j]
+        _stage(xt, pt, cmd, p, sp, vc0, vc1, vc2, k3, q3, s, nur, tau)
+        for j in range(n):
+            x[j] = x[j] + h6 * (k0[j] + 2.0 * k1[j] + 2.0 * k2[j] + k3[j])
+        for j in range(m):
+            pos[j] = pos[j] + h6 * (q0[j] + 2.0 * q1[j] + 2.0 * q2[j] + q3[j])
+        quat_normalize(xq)
+        for j in range(n):
+            x_out[i + 1, j] = x[j]
+        for j in range(m):
+            pos_out[i + 1, j] = pos[j]
+
+
+@njit(cache=True, inline="always")
+def _stage(x, pos, cmd, p, sp, vc0, vc1, vc2, xdot, dpos, s, nur, tau):  # pragma: no cover - compiled
+    """:func:`surface_plant_rhs` in the current ``(vc0, vc1, vc2)``, inlined into the loop."""
+    relative_velocity_in(x, vc0, vc1, vc2, nur)
+    surfaces_wrench(nur, sp, pos, tau)
+    surfaces_rates(sp, pos, cmd, dpos)
+    plant_rhs_current(x, tau, p, vc0, vc1, vc2, 0.0, 0.0, 0.0, xdot, s)
