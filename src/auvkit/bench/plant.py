@@ -5,6 +5,7 @@ from __future__ import annotations
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 
 import numpy as np
 
@@ -22,8 +23,8 @@ print(time.perf_counter() - t0)
 """
 
 
-def _fin_plant_per_step(_ref: float) -> float:
-    """Per-step time of the remus100 plant with its fins and propeller in a compiled loop (s)."""
+def _fin_plant_loop() -> Callable[[], None]:
+    """One 20,000-step run of the remus100 plant with its fins and propeller in a compiled loop."""
     from auvkit.core.surface_kernels import rk4_surface_open_loop
     from auvkit.model.loader import load_vehicle
     from auvkit.sim.state import make_state
@@ -33,16 +34,26 @@ def _fin_plant_per_step(_ref: float) -> float:
     sp = v.surfaces.pack()
     x = make_state([0, 0, 0], [0.0, 0.05, 0.3], [1.8, 0.05, -0.02, 0.01, 0.02, 0.05])
     pos = np.array([0.05, -0.03, 20.0])
-    n = 100_000
-    cmds = np.tile([0.1, -0.05, 22.0], (n, 1))
-    xs = np.empty((n + 1, 13))
-    ps = np.empty((n + 1, 3))
+    cmds = np.tile([0.1, -0.05, 22.0], (_N_RATIO, 1))
+    xs = np.empty((_N_RATIO + 1, 13))
+    ps = np.empty((_N_RATIO + 1, 3))
     rk4_surface_open_loop(x, pos, cmds[:10], p, sp, 0.01, xs, ps)
-    best = float("inf")
-    for _ in range(3):
-        t0 = time.perf_counter()
-        rk4_surface_open_loop(x, pos, cmds, p, sp, 0.01, xs, ps)
-        best = min(best, (time.perf_counter() - t0) / n)
+    return lambda: rk4_surface_open_loop(x, pos, cmds, p, sp, 0.01, xs, ps)
+
+
+#: steps per timed run of the fin/bandara comparison, and interleaved rounds (best of)
+_N_RATIO = 20_000
+_ROUNDS = 25
+
+
+def _interleaved(fs: list[Callable[[], None]], n: int, rounds: int) -> list[float]:
+    """Best per-step time (s) of each loop, timed in alternation so a shared machine's load hits all."""
+    best = [float("inf")] * len(fs)
+    for _ in range(rounds):
+        for j, f in enumerate(fs):
+            t0 = time.perf_counter()
+            f()
+            best[j] = min(best[j], (time.perf_counter() - t0) / n)
     return best
 
 
@@ -94,14 +105,20 @@ def plant_step() -> list[Figure]:
     cold = float(
         subprocess.run([sys.executable, "-c", _COLD], capture_output=True, text=True, check=True).stdout
     )
-    per_fins = _fin_plant_per_step(per_loop)
+    # the fin plant against bandara's, timed in alternation (the ratio the issue's goal is about)
+    taus_r = taus[:_N_RATIO]
+    traj_r = traj[: _N_RATIO + 1]
+    band, per_fins = _interleaved(
+        [lambda: rk4_open_loop(x, taus_r, p, 0.01, 1e9, 1e9, traj_r), _fin_plant_loop()], _N_RATIO, _ROUNDS
+    )
     return [
         Figure("plant", "RK4 plant step, compiled loop", per_loop * 1e6, "us", "<= 1 us"),
         Figure(
             "plant", "RK4 step remus100: hull terms + 2 fins + propeller (servo states), compiled loop",
             per_fins * 1e6, "us", "<= 2x the bandara step",
         ),
-        Figure("plant", "remus100 fin plant / bandara plant ratio", per_fins / per_loop, "x", "<= 2"),
+        Figure("plant", "remus100 fin plant / bandara plant ratio (timed alternately)", per_fins / band, "x",
+               "<= 2"),
         Figure("plant", "RK4 plant step, one compiled call from Python", per_call * 1e6, "us"),
         Figure("plant", "RK4 plant step, numpy", per_numpy * 1e6, "us"),
         Figure("plant", "numpy / compiled ratio", per_numpy / per_loop, "x"),

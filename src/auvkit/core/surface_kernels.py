@@ -536,14 +536,17 @@ def rk4_surface_step(x, pos, cmd, p, sp, dt, x_out, pos_out, k, kp, s, nur, tau)
     quat_normalize(x_out[3:7])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def rk4_surface_open_loop(x0, pos0, cmds, p, sp, dt, x_out, pos_out):  # pragma: no cover - compiled
     """Integrate the fin-steered plant under piecewise-constant commands ``cmds`` (n, m).
 
     Writes ``x_out`` (n + 1, 13) and ``pos_out`` (n + 1, m); no divergence check (a model
     test harness and the benchmark's loop). The RK4 step of :func:`rk4_surface_step`, written
     out on flat work vectors made once (no array views and no calls in the loop: the plant
-    stage is inlined), so the arithmetic is the same to the last bit.
+    stage is inlined), so the arithmetic is the same to the last bit. numpy's error model: no
+    division-by-zero checks in the inlined stage (its divisions are all guarded: the strip
+    integrals' root only when the ends differ in sign, the fin's inflow only at u^2 > 0), which
+    lets LLVM schedule the stage freely; the floats are the same.
     """
     n = x0.shape[0]
     m = pos0.shape[0]
