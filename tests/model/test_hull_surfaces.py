@@ -67,22 +67,28 @@ def test_bandara_has_no_hull_terms(bandara):
     assert np.all(p[L.F_HULL : L.N_PARAMS] == 0.0)
 
 
+def _hull(p, *nur):
+    """hull_forces at nu_r, with the rows of M_A nu_r it takes from the plant's C_A term."""
+    a = p[L.MA : L.MA + 18].reshape(3, 6) @ np.asarray(nur, dtype=float)
+    return hull_forces(p, *nur, a[0], a[1], a[2])
+
+
 def test_hull_terms_dissipate_and_cross_flow_is_quadratic(remus):
     """Cross-flow drag opposes sway (power < 0) and scales as v|v|; hull drag opposes surge."""
     p = remus.params()
-    f1 = np.array(hull_forces(p, 0.0, 0.2, 0.0, 0.0, 0.0, 0.0))
-    f2 = np.array(hull_forces(p, 0.0, 0.4, 0.0, 0.0, 0.0, 0.0))
+    f1 = np.array(_hull(p, 0.0, 0.2, 0.0, 0.0, 0.0, 0.0))
+    f2 = np.array(_hull(p, 0.0, 0.4, 0.0, 0.0, 0.0, 0.0))
     assert f1[1] < 0 and f2[1] == pytest.approx(4 * f1[1], rel=1e-12)
     # analytic: Y = -1/2 rho Cd D L v|v| for a uniform cross-flow
     assert f1[1] == pytest.approx(-0.5 * 1026 * 0.80 * 0.19 * 1.6 * 0.04, rel=1e-12)
-    fs = np.array(hull_forces(p, 2.0, 0.0, 0.0, 0.0, 0.0, 0.0))
+    fs = np.array(_hull(p, 2.0, 0.0, 0.0, 0.0, 0.0, 0.0))
     cd0 = 0.42 * 0.028899862 / 0.2128
     d_l = remus.linear_damping[0, 0]
     # drag 1/2 rho S CD_0 U^2 minus the faded part of D_l u given back
     expected = -0.5 * 1026 * 0.2128 * cd0 * 4.0 + (1 - math.exp(-6.0)) * d_l * 2.0
     assert fs[0] == pytest.approx(expected, rel=1e-9)
     # a yaw rate alone: the moment opposes it (the bow and the tail both resist)
-    fr = np.array(hull_forces(p, 0.0, 0.0, 0.0, 0.0, 0.0, 0.3))
+    fr = np.array(_hull(p, 0.0, 0.0, 0.0, 0.0, 0.0, 0.3))
     assert fr[5] < 0 and abs(fr[1]) < 1e-12
     # negative control: a hull with the wrong sign of the strip moment would pump energy in
     assert fr[5] * 0.3 < 0
