@@ -156,8 +156,7 @@ def test_constrained_gives_up_surge_before_attitude(vehicle):
                                  names=a.force_names)
     assert not res.attained
     assert np.all(res.forces <= a.max_forward + 1e-9) and np.all(res.forces >= -a.max_reverse - 1e-9)
-    np.testing.assert_allclose(res.achieved[1:3], tau[1:3], atol=1e-6)  # roll, pitch attained
-    assert abs(res.shortfall[3]) < 0.1 * abs(tau[3])  # yaw nearly attained
+    np.testing.assert_allclose(res.achieved[1:], tau[1:], rtol=0, atol=1e-9 * 5.0)  # attitude attained
     assert res.shortfall[0] > 100.0  # surge gives way
     assert "f1" in res.saturated
 

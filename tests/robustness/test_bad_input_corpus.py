@@ -15,17 +15,8 @@ from tests.robustness.harness import judge
 
 CASES = all_cases()
 
-#: `auvkit report` reads these summary.json fields without using them: a wrong type there is
-#: not (yet) refused (issue 10's choice); no traceback either way
-_LENIENT = ("report[auvkit_version=", "report[created=", "report[failures=")
-_PENDING = pytest.mark.xfail(reason="report does not validate metadata it does not use", strict=False)
 
-
-def _param(case):
-    return pytest.param(case, id=case.id, marks=[_PENDING] if case.id.startswith(_LENIENT) else [])
-
-
-@pytest.mark.parametrize("case", [_param(c) for c in CASES])
+@pytest.mark.parametrize("case", [pytest.param(c, id=c.id) for c in CASES])
 def test_bad_input_is_one_line_and_exit_2(case, tmp_path):
     judge(case, tmp_path)
 

@@ -17,7 +17,12 @@ from typing import Any
 import numpy as np
 
 from auvkit.allocation.configuration import PAPER_DOFS, configuration_matrix, uncontrollable_dofs
-from auvkit.allocation.constrained import constrained_allocation, priority_weights, regularisation
+from auvkit.allocation.constrained import (
+    constrained_allocation,
+    first_level,
+    priority_weights,
+    regularisation,
+)
 from auvkit.allocation.minimum_norm import suppress_uncontrolled, svd_allocation
 from auvkit.core import allocation_kernels as ak
 from auvkit.errors import ConfigError
@@ -49,7 +54,9 @@ class _Config:
     T: np.ndarray  # (k, n), failed columns zero
     lower: np.ndarray
     upper: np.ndarray
-    Q: np.ndarray  # (n, n)
+    Q: np.ndarray  # (n, n), stage 2 of the strict priority (allocation.constrained)
+    Q1: np.ndarray  # (n, n), stage 1: T_1^T W_1 T_1 + R1
+    R1: np.ndarray  # (n, n), stage 1's proximal term eps_1 H
     lost: tuple[str, ...]  # DOFs it cannot produce
 
 
@@ -154,7 +161,10 @@ class ThrustAllocator(Actuator):
             Q = T.T @ (self.weights[:, None] * T) + regularisation(T, self.weights) * self.H
             if Tu is not None:
                 Q = Q + Tu.T @ (self.weights_unc[:, None] * Tu)
-            out.append(_Config(float(start), failed, P, T, lo, hi, Q, lost))
+            one = first_level(self.weights)
+            R1 = regularisation(T, self.weights[one]) * self.H
+            Q1 = T[one].T @ (self.weights[one][:, None] * T[one]) + R1
+            out.append(_Config(float(start), failed, P, T, lo, hi, Q, Q1, R1, lost))
         return out
 
     def _unc_rows(self, failed: Sequence[str]) -> np.ndarray | None:
@@ -256,7 +266,7 @@ def pack_allocator(a: ThrustAllocator) -> np.ndarray:
     """The flat parameter vector of :func:`auvkit.core.allocation_kernels.allocate`."""
     n = a.configuration.count
     k = len(a.dofs)
-    o_time, o_ok, o_p, o_tk, o_lo, o_hi, o_q, size = ak.cfg_offsets(n, k)
+    o_time, o_ok, o_p, o_tk, o_lo, o_hi, o_q, o_q1, o_r1, size = ak.cfg_offsets(n, k)
     dofs_off = ak.N_HEADER
     t6_off = dofs_off + 2 * k
     cfg_off = t6_off + 6 * n
@@ -280,6 +290,8 @@ def pack_allocator(a: ThrustAllocator) -> np.ndarray:
         ap[b + o_lo : b + o_lo + n] = c.lower
         ap[b + o_hi : b + o_hi + n] = c.upper
         ap[b + o_q : b + o_q + n * n] = c.Q.ravel()
+        ap[b + o_q1 : b + o_q1 + n * n] = c.Q1.ravel()
+        ap[b + o_r1 : b + o_r1 + n * n] = c.R1.ravel()
     return ap
 
 

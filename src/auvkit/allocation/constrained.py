@@ -1,27 +1,43 @@
-"""Constrained thrust allocation: per-thruster force limits, priority when the demand is too big.
+"""Constrained thrust allocation: per-thruster force limits, strict priority when the demand is too big.
 
-The problem (a bounded weighted least-squares problem, solved here with
-:func:`scipy.optimize.lsq_linear`; its compiled twin is :func:`auvkit.core.allocation_kernels.box_qp`)
+Whenever the minimum-norm solution of eq. (59) lies inside the limits ``-f_rev <= f <= f_fwd``
+it is the answer (it attains tau with the least thrust), so the constrained allocator equals
+eq. (59) whenever no limit binds. Otherwise the forces solve a *lexicographic* (strict
+priority) problem in two stages:
 
-    min_f  (T f - tau)^T W (T f - tau) + eps f^T H f   subject to  -f_rev <= f <= f_fwd,
+1. the DOFs of the largest priority weight (by default attitude K, M, N: *attitude before
+   surge*, because a vehicle that holds its attitude still heads for the set-point) get the
+   attainable wrench closest to their demand, the others ignored:
 
-with W = diag(priority weights) over the controlled DOFs. Whenever the minimum-norm solution of
-eq. (59) lies inside the limits it is the answer (it attains tau with the least thrust), so the
-constrained allocator equals eq. (59) whenever no limit binds. When tau cannot be attained, the
-solution is the closest attainable wrench in the W-weighted norm. The default priority weights
-attitude (K, M, N) 10^4 times above surge (X), i.e. *attitude before surge*: surge thrust is
-given up first, because a vehicle that holds its attitude still heads for the set-point. (The
-wrench mixes N and N m with moment arms of ~0.15 m, so 10^4 makes the priority nearly strict.)
-The small ``eps`` (relative 1e-6) makes the solution unique (least thrust among equals).
+       a* = T_1 f_1,   f_1 = argmin_f |W_1^1/2 (T_1 f - tau_1)|^2   subject to  lo <= f <= hi;
 
-Before the bounded problem is solved, each DOF's demand is clipped to the range the box can
-produce in that DOF at all, ``sum_j min/max(T_ij lo_j, T_ij hi_j)`` (:func:`box_range`). A
-demand beyond that range asks for nothing more that any force inside the limits could give,
-but left unclipped it scales the weighted cost with the demand: at a surge demand of ~3e10 N
-the surge residual swamped the 10^4-weighted attitude terms (in the solver's tolerance and in
-the weighted optimum itself), and the allocation returned K = -13.7, M = -10.1 N m where zero
-was asked. Clipped, the cost stays of the order of the thrusters' own wrench, and the priority
-holds for any finite demand. The compiled twin clips in the same way.
+2. the rest share what remains, by their weights, the first level held at a*:
+
+       min_f  (T f - tau)^T W (T f - tau) + |W_u^1/2 T_u f|^2 + eps f^T H f
+       subject to  T_1 f = a*,  lo <= f <= hi
+
+   (the first level's terms are constant on that set; ``T_u`` are the rows of the
+   uncontrolled DOFs, driven to zero as far as possible; ``eps`` small, relative 1e-6, makes
+   the solution unique: least thrust among equals).
+
+Both stages are bounded least-squares problems with the same structure as the single weighted
+problem, solved by :func:`scipy.optimize.lsq_linear` (``bvls``; the compiled twin,
+:func:`auvkit.core.allocation_kernels.allocate`, by its active-set box QP): stage 1 by proximal
+point iterations (each regularised by ``eps_1 |f - f_k|_H^2``, whose fixed point is an exact,
+unregularised minimiser), stage 2 by the method of multipliers on ``T_1 f = a*`` (the first
+level's target is shifted by what it missed until it misses nothing). Both stop when the first
+level's wrench moves or misses by less than :data:`LEVEL_TOL` of its range: with the weight
+ratio 10^4, at most 4 + 6 solves for 200 random saturated demands on bandara. The single weighted problem
+with W = 1e4 on attitude, used before, was only nearly strict: it gave up to 0.42 % of the
+attitude demand when surge demand was large. With one weight for every DOF there is one
+level: the plain weighted problem.
+
+Before either stage each DOF's demand is clipped to the range the box can produce in that
+DOF at all, ``sum_j min/max(T_ij lo_j, T_ij hi_j)`` (:func:`box_range`). A demand beyond that
+range asks for nothing more that any force inside the limits could give, but left unclipped it
+scales the cost with the demand (at ~3e10 N of surge the residual swamped the solver's
+tolerance, and K = -13.7, M = -10.1 N m came back where zero was asked). Clipped, the cost
+stays of the order of the thrusters' own wrench for any finite demand.
 """
 
 from __future__ import annotations
@@ -33,6 +49,7 @@ import numpy as np
 
 from auvkit.allocation.configuration import DOF_NAMES, dof_indices
 from auvkit.allocation.minimum_norm import suppress_uncontrolled, svd_allocation
+from auvkit.core.allocation_kernels import LEVEL_ITERATIONS, LEVEL_TOL  # shared with the compiled twin
 from auvkit.errors import ConfigError
 
 __all__ = [
@@ -41,6 +58,7 @@ __all__ = [
     "attainable_wrench",
     "box_range",
     "constrained_allocation",
+    "first_level",
     "priority_weights",
 ]
 
@@ -74,9 +92,86 @@ def box_range(T: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> tuple[np.n
 
 
 def regularisation(T: np.ndarray, W: np.ndarray) -> float:
-    """eps of the thrust-norm term: EPS_REL * min(W) * gamma_1(T)^2."""
+    """eps of the thrust-norm term: EPS_REL * min(W) * gamma_1(T)^2 (0 for no weights)."""
+    if np.size(W) == 0:
+        return 0.0
     s = float(np.linalg.norm(T, 2))
     return EPS_REL * float(np.min(W)) * max(s * s, 1e-12)
+
+
+def first_level(W: np.ndarray) -> np.ndarray:
+    """Mask of the DOFs served strictly first: those of the largest priority weight.
+
+    All False when every weight is the same (one level: the plain weighted problem).
+    """
+    W = np.asarray(W, dtype=float)
+    top = W == np.max(W)
+    return top if not np.all(top) else np.zeros(W.shape, dtype=bool)
+
+
+def _lexicographic(
+    T: np.ndarray,
+    tau: np.ndarray,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    W: np.ndarray,
+    H: np.ndarray,
+    Tu: np.ndarray | None,
+    w_unc: np.ndarray | None,
+    eps: float,
+    eps1: float,
+) -> np.ndarray:
+    """Forces of the two-stage (lexicographic) problem of the module docstring (N).
+
+    ``T`` (k, n), ``lo``/``hi``, ``H`` and ``Tu`` restricted to the thrusters that work; ``eps``
+    and ``eps1`` the regularisations of stage 2 and stage 1 (:func:`regularisation`).
+    Stage 1 finds the first level's closest attainable wrench ``a*`` (proximal iterations
+    remove the bias of its regularisation); stage 2 solves the weighted problem with the
+    first level's target shifted until ``T_1 f = a*`` (the method of multipliers).
+    """
+    from scipy.optimize import lsq_linear
+
+    def solve(A: np.ndarray, b: np.ndarray) -> np.ndarray:
+        return lsq_linear(A, b, bounds=(lo, hi), method="bvls", tol=1e-14).x
+
+    k, n = T.shape
+    L = np.linalg.cholesky(H).T
+    bot, top = box_range(T, lo, hi)
+    target = np.clip(tau, bot, top)  # see the module docstring
+    one = first_level(W)
+    tol = LEVEL_TOL * max(1.0, float(np.max(np.abs(np.concatenate([bot[one], top[one]])), initial=0.0)))
+    f = np.zeros(n)
+    a_star = np.zeros(int(np.count_nonzero(one)))  # the first level's wrench, N or N m
+    if np.any(one):
+        T1 = T[one]
+        w1 = np.sqrt(W[one])
+        e1 = np.sqrt(eps1)
+        A1 = np.vstack([w1[:, None] * T1, e1 * L])
+        for _ in range(LEVEL_ITERATIONS):  # proximal point: min |W1^1/2 (T1 f - t1)|^2 + e1^2 |L (f - f_k)|^2
+            f = solve(A1, np.concatenate([w1 * target[one], e1 * (L @ f)]))
+            a_new = T1 @ f
+            done = float(np.max(np.abs(a_new - a_star))) <= tol
+            a_star = a_new
+            if done:
+                break
+    rows = [np.sqrt(W)[:, None] * T]
+    if Tu is not None:
+        wu = np.ones(Tu.shape[0]) if w_unc is None else np.asarray(w_unc, dtype=float)
+        rows.append(np.sqrt(wu)[:, None] * Tu)
+    rows.append(np.sqrt(eps) * L)
+    A = np.vstack(rows)
+    b = np.zeros(A.shape[0])
+    target[one] = a_star
+    for _ in range(LEVEL_ITERATIONS):  # multipliers: shift the first level's target until T_1 f = a*
+        b[:k] = np.sqrt(W) * target
+        f = solve(A, b)
+        if not np.any(one):
+            break
+        miss = a_star - T[one] @ f
+        if float(np.max(np.abs(miss))) <= tol:
+            break
+        target[one] += miss
+    return f
 
 
 @dataclass(frozen=True)
@@ -162,22 +257,11 @@ def constrained_allocation(
         if f_mn is not None and np.all(f_mn >= lo[active]) and np.all(f_mn <= hi[active]):
             f[active] = f_mn
         else:
-            from scipy.optimize import lsq_linear
-
-            eps = regularisation(T, W)
-            L = np.linalg.cholesky(H[np.ix_(active, active)]).T
-            rows = [np.sqrt(W)[:, None] * Ta]
-            if T_unc is not None:
-                Tu = np.asarray(T_unc, dtype=float)
-                wu = np.ones(Tu.shape[0]) if w_unc is None else np.asarray(w_unc, dtype=float)
-                rows.append(np.sqrt(wu)[:, None] * Tu[:, active])
-            rows.append(np.sqrt(eps) * L)
-            A = np.vstack(rows)
-            b = np.zeros(A.shape[0])
-            bot, top = box_range(Ta, lo[active], hi[active])
-            b[:k] = np.sqrt(W) * np.clip(tau, bot, top)  # see the module docstring
-            sol = lsq_linear(A, b, bounds=(lo[active], hi[active]), method="bvls", tol=1e-14)
-            f[active] = sol.x
+            f[active] = _lexicographic(
+                Ta, tau, lo[active], hi[active], W, H[np.ix_(active, active)],
+                None if T_unc is None else np.asarray(T_unc, dtype=float)[:, active], w_unc,
+                regularisation(T, W), regularisation(T, W[first_level(W)]),
+            )
     achieved = T @ f
     short = tau - achieved
     scale = max(1.0, float(np.max(np.abs(tau))))

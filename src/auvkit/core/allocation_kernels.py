@@ -10,15 +10,17 @@ into one flat float vector ``ap``: a header of sizes and offsets, then per *conf
 (one per interval between thruster failures) its start time, the weighted pseudo-inverse
 ``P`` (n x k, eq. 59 with the weighting H of eq. 60, corrected to least disturb the
 uncontrolled DOFs where the null space allows), the masked ``T_k``, the force limits, the QP
-Hessian ``Q = T_k^T W T_k + T_u^T W_u T_u + eps H`` and a controllability flag.
+Hessians ``Q = T_k^T W T_k + T_u^T W_u T_u + eps H`` (stage 2), ``Q1 = T_1^T W_1 T_1 + R1`` and
+``R1 = eps_1 H`` (stage 1) and a controllability flag.
 
-The constrained problem is the bounded weighted least-squares problem
+When the minimum-norm solution lies inside the limits it is returned unchanged, so the
+constrained allocator equals eq. (59) whenever no limit binds. Otherwise :func:`lexicographic`
+solves the strict-priority problem of :mod:`auvkit.allocation.constrained` (the DOFs of the
+largest weight first, the rest in what remains) as a short sequence of box QPs
 
-    min_f  (T_k f - tau_k)^T W (T_k f - tau_k) + |W_u^1/2 T_u f|^2 + eps f^T H f,   lo <= f <= hi,
+    min_f  1/2 f^T Q f + c^T f,   lo <= f <= hi,
 
-solved by a primal active-set method (exact and finite for a strictly convex box QP). When
-the minimum-norm solution already lies inside the limits it is returned unchanged, so the
-constrained allocator equals eq. (59) whenever no limit binds.
+each by a primal active-set method (exact and finite for a strictly convex box QP, :func:`box_qp`).
 """
 
 from __future__ import annotations
@@ -37,8 +39,8 @@ H_CFG_SIZE = 6  # length of one configuration block
 N_HEADER = 8
 
 
-def cfg_offsets(n: int, k: int) -> tuple[int, int, int, int, int, int, int, int]:
-    """Offsets (time, ok, P, Tk, lo, hi, Q) inside one configuration block, and its size last."""
+def cfg_offsets(n: int, k: int) -> tuple[int, ...]:
+    """Offsets (time, ok, P, Tk, lo, hi, Q, Q1, R1) inside one configuration block, and its size last."""
     o_time = 0
     o_ok = 1
     o_p = 2
@@ -46,8 +48,17 @@ def cfg_offsets(n: int, k: int) -> tuple[int, int, int, int, int, int, int, int]
     o_lo = o_tk + k * n
     o_hi = o_lo + n
     o_q = o_hi + n
-    size = o_q + n * n
-    return o_time, o_ok, o_p, o_tk, o_lo, o_hi, o_q, size
+    o_q1 = o_q + n * n
+    o_r1 = o_q1 + n * n
+    size = o_r1 + n * n
+    return o_time, o_ok, o_p, o_tk, o_lo, o_hi, o_q, o_q1, o_r1, size
+
+
+#: strict priority (allocation.constrained): the first level's wrench is held to this, relative
+#: to its range in the box (at least 1 N or N m)
+LEVEL_TOL = 1e-13
+#: most iterations of each stage of the strict priority (each one box QP; a few suffice)
+LEVEL_ITERATIONS = 60
 
 
 @njit(cache=True)
@@ -183,6 +194,101 @@ def active_configuration(t, ap):  # pragma: no cover - compiled
 
 
 @njit(cache=True)
+def lexicographic(ap, off, n, k, tau_cmd, f):  # pragma: no cover - compiled
+    """Forces of the strict-priority problem of :mod:`auvkit.allocation.constrained` into ``f``.
+
+    Stage 1: the DOFs of the largest weight get their closest attainable wrench ``a*``
+    (proximal point iterations of the box QP ``Q1 = T_1^T W_1 T_1 + R1``, ``R1 = eps_1 H``);
+    stage 2: the weighted problem ``Q`` with the first level's target shifted until
+    ``T_1 f = a*`` (method of multipliers). Every DOF's demand is first clipped to the box's
+    range in it. ``f`` holds the start on entry (clipped to the box by :func:`box_qp`).
+    """
+    dofs = int(ap[H_DOFS])
+    w = dofs + k  # the k priority weights follow the DOF indices
+    o_tk = off + 2 + n * k
+    o_lo = o_tk + k * n
+    o_hi = o_lo + n
+    o_q = o_hi + n
+    o_q1 = o_q + n * n
+    o_r1 = o_q1 + n * n
+    lo = ap[o_lo : o_lo + n]
+    hi = ap[o_hi : o_hi + n]
+    Tk = ap[o_tk : o_tk + k * n].reshape((k, n))
+    wmax = ap[w]
+    wmin = ap[w]
+    for j in range(k):
+        wmax = max(wmax, ap[w + j])
+        wmin = min(wmin, ap[w + j])
+    one = np.zeros(k, dtype=np.bool_)
+    for j in range(k):
+        one[j] = wmax > wmin and ap[w + j] == wmax
+    # demand clipped to the box's range per DOF; the tolerance from the first level's range
+    target = np.empty(k)
+    scale = 1.0
+    for j in range(k):
+        top = 0.0
+        bot = 0.0
+        for i in range(n):
+            top += max(Tk[j, i] * lo[i], Tk[j, i] * hi[i])
+            bot += min(Tk[j, i] * lo[i], Tk[j, i] * hi[i])
+        target[j] = min(max(tau_cmd[int(ap[dofs + j])], bot), top)
+        if one[j]:
+            scale = max(scale, max(abs(top), abs(bot)))
+    tol = LEVEL_TOL * scale
+    c = np.empty(n)
+    a_star = np.zeros(k)
+    if wmax > wmin:
+        Q1 = ap[o_q1 : o_q1 + n * n].reshape((n, n))
+        R1 = ap[o_r1 : o_r1 + n * n].reshape((n, n))
+        prev = np.zeros(n)  # the first proximal centre: the plain regularised problem
+        for _ in range(LEVEL_ITERATIONS):
+            for i in range(n):
+                s = 0.0
+                for j in range(k):
+                    if one[j]:
+                        s -= Tk[j, i] * ap[w + j] * target[j]
+                for m in range(n):
+                    s -= R1[i, m] * prev[m]
+                c[i] = s
+            box_qp(Q1, c, lo, hi, f)
+            moved = 0.0
+            for j in range(k):
+                if one[j]:
+                    a = 0.0
+                    for i in range(n):
+                        a += Tk[j, i] * f[i]
+                    moved = max(moved, abs(a - a_star[j]))
+                    a_star[j] = a
+            for i in range(n):
+                prev[i] = f[i]
+            if moved <= tol:
+                break
+        for j in range(k):
+            if one[j]:
+                target[j] = a_star[j]
+    Q = ap[o_q : o_q + n * n].reshape((n, n))
+    for _ in range(LEVEL_ITERATIONS):
+        for i in range(n):
+            s = 0.0
+            for j in range(k):
+                s -= Tk[j, i] * ap[w + j] * target[j]
+            c[i] = s
+        box_qp(Q, c, lo, hi, f)
+        if not wmax > wmin:
+            break
+        miss = 0.0
+        for j in range(k):
+            if one[j]:
+                a = 0.0
+                for i in range(n):
+                    a += Tk[j, i] * f[i]
+                miss = max(miss, abs(a_star[j] - a))
+                target[j] += a_star[j] - a
+        if miss <= tol:
+            break
+
+
+@njit(cache=True)
 def allocate(t, ap, constrained, tau_cmd, tau, forces):  # pragma: no cover - compiled
     """Thruster forces (N) and applied wrench (N, N m) for the commanded wrench at time ``t``.
 
@@ -195,10 +301,8 @@ def allocate(t, ap, constrained, tau_cmd, tau, forces):  # pragma: no cover - co
     t6 = int(ap[H_T6])
     off = active_configuration(t, ap)
     o_p = off + 2
-    o_tk = o_p + n * k
-    o_lo = o_tk + k * n
+    o_lo = o_p + 2 * n * k
     o_hi = o_lo + n
-    o_q = o_hi + n
     if ap[off + 1] == 0.0:
         for i in range(n):
             forces[i] = np.nan
@@ -214,26 +318,7 @@ def allocate(t, ap, constrained, tau_cmd, tau, forces):  # pragma: no cover - co
         if s < ap[o_lo + i] or s > ap[o_hi + i]:
             inside = False
     if constrained and not inside:
-        w = int(ap[H_DOFS]) + k  # the k priority weights follow the DOF indices
-        Q = ap[o_q : o_q + n * n].reshape((n, n))
-        # the demand of each DOF clipped to what the box can produce in it at all (as
-        # constrained_allocation does): the priority then holds for any finite demand
-        tk = np.empty(k)
-        for j in range(k):
-            top = 0.0
-            bot = 0.0
-            for i in range(n):
-                a = ap[o_tk + j * n + i]
-                top += max(a * ap[o_lo + i], a * ap[o_hi + i])
-                bot += min(a * ap[o_lo + i], a * ap[o_hi + i])
-            tk[j] = min(max(tau_cmd[int(ap[dofs + j])], bot), top)
-        c = np.empty(n)
-        for i in range(n):
-            s = 0.0
-            for j in range(k):
-                s -= ap[o_tk + j * n + i] * ap[w + j] * tk[j]
-            c[i] = s
-        box_qp(Q, c, ap[o_lo : o_lo + n], ap[o_hi : o_hi + n], forces)
+        lexicographic(ap, off, n, k, tau_cmd, forces)
     for r in range(6):
         s = 0.0
         for i in range(n):

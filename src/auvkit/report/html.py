@@ -120,6 +120,16 @@ def _check_summary(data: Any, path: Path) -> None:
     for key in ("provenance", "machine"):
         if key in data:
             _need(isinstance(data[key], dict), path, f"'{key}'", "must be an object")
+    for key in ("auvkit_version", "created"):  # shown in the provenance table
+        if key in data:
+            _need(isinstance(data[key], str), path, f"'{key}'", "must be a string")
+    if "failures" in data:  # listed under "Experiments that failed"
+        _need(isinstance(data["failures"], list), path, "'failures'", "must be a list")
+        for i, f in enumerate(data["failures"]):
+            where = f"failures[{i}]"
+            _need(isinstance(f, dict), path, where, "must be an object")
+            for k in ("experiment", "error"):
+                _need(isinstance(f.get(k), str), path, f"{where}.{k}", "must be a string")
     for i, c in enumerate(data["claims"]):
         _check_claim(c, path, f"claims[{i}]")
     for i, e in enumerate(data["experiments"]):
@@ -307,9 +317,9 @@ def build_report(out_dir: str | Path) -> Path:
     parts.extend(f"<li>{_e(d)}</li>" for d in deviations)
     parts.append("</ul>")
     failures = s.get("failures", [])
-    if isinstance(failures, list) and failures:
+    if failures:
         parts.append("<h2 id='failed'>Experiments that failed</h2><ul>")
-        parts.extend(f"<li>{_e(f)}</li>" for f in failures)
+        parts.extend(f"<li>{_e(f['experiment'])}: {_e(f['error'])}</li>" for f in failures)
         parts.append("</ul>")
     # lets a headless browser (and a test) see that every figure decoded
     parts.append(
