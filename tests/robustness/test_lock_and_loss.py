@@ -100,3 +100,39 @@ def test_a_sweep_whose_scheduler_does_not_answer_leaves_no_folder(tmp_path):
     with pytest.raises(ConfigError, match="cannot connect"):
         runner.run_study(cfg, tmp_path / "out", scheduler="tcp://127.0.0.1:9", connect_timeout=0.5)
     assert not (tmp_path / "out").exists()
+
+
+def test_the_sweep_command_exits_3_naming_retry_failed_and_that_completes_it(tmp_path, monkeypatch):
+    """Runs lost every round: `auvkit sweep` exits 3 with one line; `--retry-failed` completes them."""
+    import distributed
+    import tomli_w
+
+    from tests.robustness.harness import run_cli
+
+    class Hopeless(_FlakyClient):
+        def submit(self, fn, cfg, a, b, vehicle, pure=False, key=None):
+            if a == 0:
+                return _Future(exc=concurrent.futures.CancelledError("lost again"))
+            return _Future(fn(cfg, a, b, vehicle))
+
+        def close(self):
+            pass
+
+    class Healthy(_FlakyClient):
+        def close(self):
+            pass
+
+    study = {**STUDY, "study": {**STUDY["study"], "runs": 3}}
+    (tmp_path / "st.toml").write_bytes(tomli_w.dumps(study).encode())
+    monkeypatch.setattr(distributed, "as_completed", lambda fs: iter(list(fs)))
+    monkeypatch.setattr(runner, "LOST_ROUNDS", 1)
+    monkeypatch.setattr(runner, "_connect", lambda scheduler, timeout: Hopeless(()))
+    argv = ["sweep", "st.toml", "-o", "out", "-q", "--no-figures", "--scheduler", "tcp://127.0.0.1:1"]
+    r = run_cli(argv, tmp_path)
+    assert r.code == 3 and len(r.err_lines) == 1, r.stderr
+    assert "1 of 3 runs failed as whole chunks" in r.err_lines[0] and "--retry-failed" in r.err_lines[0]
+    monkeypatch.setattr(runner, "_connect", lambda scheduler, timeout: Healthy(()))
+    r = run_cli([*argv, "--retry-failed"], tmp_path)
+    assert r.code == 0, r.stderr
+    t = pd.read_parquet(tmp_path / "out" / "runs.parquet")
+    assert sorted(t["run"]) == [0, 1, 2] and (t["status"] == "ok").all()

@@ -4,6 +4,9 @@ Before: the scattered vehicle died with the workers, 500 of 600 runs became erro
 (``FutureCancelledError ... already forgotten``) and the sweep exited 0 with statistics over
 the 100 that finished. Now the lost chunks are submitted again with the vehicle scattered again
 to the restarted workers, and every run completes, identical to a local run.
+
+About 35 s with the kernels cached (two worker processes started, killed and restarted), so it
+is part of the default suite.
 """
 
 from __future__ import annotations
@@ -13,7 +16,6 @@ import signal
 import threading
 
 import pandas as pd
-import pytest
 
 from auvkit.studies.config import parse_study
 from auvkit.studies.runner import run_study
@@ -27,7 +29,6 @@ STUDY = {
 }
 
 
-@pytest.mark.slow
 def test_killing_every_worker_mid_sweep_loses_no_run(tmp_path):
     from distributed import Client, LocalCluster
 
@@ -59,6 +60,7 @@ def test_killing_every_worker_mid_sweep_loses_no_run(tmp_path):
         res = run_study(cfg, tmp_path / "dask", client=client, figures=False, progress=progress)
     assert killed.is_set()
     t = pd.read_parquet(tmp_path / "dask" / "runs.parquet")
+    assert res.resubmitted_chunks > 0  # the kill did hit the sweep mid-way
     assert res.lost_runs == 0 and not t["chunk_error"].any()
     assert sorted(t["run"]) == list(range(16)) and (t["status"] == "ok").all()
     ref = pd.read_parquet(tmp_path / "local" / "runs.parquet")
