@@ -62,6 +62,18 @@ class _FlakyClient:
         return _Future(fn(cfg, a, b, vehicle))
 
 
+class _Hopeless(_FlakyClient):
+    """A client that loses the chunk of run 0 every time it is submitted."""
+
+    def submit(self, fn, cfg, a, b, vehicle, pure=False, key=None):
+        if a == 0:
+            return _Future(exc=concurrent.futures.CancelledError("lost again"))
+        return _Future(fn(cfg, a, b, vehicle))
+
+    def close(self):
+        pass
+
+
 def test_chunks_lost_with_their_workers_are_resubmitted_with_a_fresh_scatter(tmp_path, monkeypatch):
     import distributed
 
@@ -77,16 +89,10 @@ def test_chunks_lost_with_their_workers_are_resubmitted_with_a_fresh_scatter(tmp
 def test_chunks_lost_every_round_are_recorded_and_counted(tmp_path, monkeypatch):
     import distributed
 
-    class Hopeless(_FlakyClient):
-        def submit(self, fn, cfg, a, b, vehicle, pure=False, key=None):
-            if a == 0:
-                return _Future(exc=concurrent.futures.CancelledError("lost again"))
-            return _Future(fn(cfg, a, b, vehicle))
-
     monkeypatch.setattr(distributed, "as_completed", lambda fs: iter(list(fs)))
     monkeypatch.setattr(runner, "LOST_ROUNDS", 2)
     cfg = parse_study({**STUDY, "study": {**STUDY["study"], "runs": 3}})
-    res = runner.run_study(cfg, tmp_path / "s", client=Hopeless(()), figures=False)
+    res = runner.run_study(cfg, tmp_path / "s", client=_Hopeless(()), figures=False)
     assert res.lost_runs == 1 and res.stats["errors"] == 1
     # completed by --retry-failed once the cluster behaves
     res = runner.run_study(cfg, tmp_path / "s", client=_FlakyClient(()), figures=False, retry_failed=True)
@@ -109,15 +115,6 @@ def test_the_sweep_command_exits_3_naming_retry_failed_and_that_completes_it(tmp
 
     from tests.robustness.harness import run_cli
 
-    class Hopeless(_FlakyClient):
-        def submit(self, fn, cfg, a, b, vehicle, pure=False, key=None):
-            if a == 0:
-                return _Future(exc=concurrent.futures.CancelledError("lost again"))
-            return _Future(fn(cfg, a, b, vehicle))
-
-        def close(self):
-            pass
-
     class Healthy(_FlakyClient):
         def close(self):
             pass
@@ -126,7 +123,7 @@ def test_the_sweep_command_exits_3_naming_retry_failed_and_that_completes_it(tmp
     (tmp_path / "st.toml").write_bytes(tomli_w.dumps(study).encode())
     monkeypatch.setattr(distributed, "as_completed", lambda fs: iter(list(fs)))
     monkeypatch.setattr(runner, "LOST_ROUNDS", 1)
-    monkeypatch.setattr(runner, "_connect", lambda scheduler, timeout: Hopeless(()))
+    monkeypatch.setattr(runner, "_connect", lambda scheduler, timeout: _Hopeless(()))
     argv = ["sweep", "st.toml", "-o", "out", "-q", "--no-figures", "--scheduler", "tcp://127.0.0.1:1"]
     r = run_cli(argv, tmp_path)
     assert r.code == 3 and len(r.err_lines) == 1, r.stderr

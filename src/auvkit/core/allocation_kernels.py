@@ -237,28 +237,20 @@ def lexicographic(ap, off, n, k, tau_cmd, f):  # pragma: no cover - compiled
     tol = LEVEL_TOL * scale
     c = np.empty(n)
     a_star = np.zeros(k)
+    a = np.zeros(k)
     if wmax > wmin:
         Q1 = ap[o_q1 : o_q1 + n * n].reshape((n, n))
         R1 = ap[o_r1 : o_r1 + n * n].reshape((n, n))
         prev = np.zeros(n)  # the first proximal centre: the plain regularised problem
         for _ in range(LEVEL_ITERATIONS):
+            _linear_term(Tk, ap[w : w + k], target, one, True, c)
             for i in range(n):
-                s = 0.0
-                for j in range(k):
-                    if one[j]:
-                        s -= Tk[j, i] * ap[w + j] * target[j]
                 for m in range(n):
-                    s -= R1[i, m] * prev[m]
-                c[i] = s
+                    c[i] -= R1[i, m] * prev[m]
             box_qp(Q1, c, lo, hi, f)
-            moved = 0.0
+            moved = _level_wrench(Tk, f, one, a, a_star)
             for j in range(k):
-                if one[j]:
-                    a = 0.0
-                    for i in range(n):
-                        a += Tk[j, i] * f[i]
-                    moved = max(moved, abs(a - a_star[j]))
-                    a_star[j] = a
+                a_star[j] = a[j]
             for i in range(n):
                 prev[i] = f[i]
             if moved <= tol:
@@ -268,24 +260,43 @@ def lexicographic(ap, off, n, k, tau_cmd, f):  # pragma: no cover - compiled
                 target[j] = a_star[j]
     Q = ap[o_q : o_q + n * n].reshape((n, n))
     for _ in range(LEVEL_ITERATIONS):
-        for i in range(n):
-            s = 0.0
-            for j in range(k):
-                s -= Tk[j, i] * ap[w + j] * target[j]
-            c[i] = s
+        _linear_term(Tk, ap[w : w + k], target, one, False, c)
         box_qp(Q, c, lo, hi, f)
         if not wmax > wmin:
             break
-        miss = 0.0
+        miss = _level_wrench(Tk, f, one, a, a_star)
         for j in range(k):
             if one[j]:
-                a = 0.0
-                for i in range(n):
-                    a += Tk[j, i] * f[i]
-                miss = max(miss, abs(a_star[j] - a))
-                target[j] += a_star[j] - a
+                target[j] += a_star[j] - a[j]
         if miss <= tol:
             break
+
+
+@njit(cache=True)
+def _linear_term(Tk, wts, target, one, first_only, c):  # pragma: no cover - compiled
+    """``c = -T^T W target`` over the controlled rows (the first level's only, with ``first_only``)."""
+    k, n = Tk.shape
+    for i in range(n):
+        s = 0.0
+        for j in range(k):
+            if one[j] or not first_only:
+                s -= Tk[j, i] * wts[j] * target[j]
+        c[i] = s
+
+
+@njit(cache=True)
+def _level_wrench(Tk, f, one, a, ref):  # pragma: no cover - compiled
+    """The first level's wrench ``T_1 f`` into ``a``; returns its largest distance from ``ref``."""
+    k, n = Tk.shape
+    dist = 0.0
+    for j in range(k):
+        if one[j]:
+            s = 0.0
+            for i in range(n):
+                s += Tk[j, i] * f[i]
+            a[j] = s
+            dist = max(dist, abs(s - ref[j]))
+    return dist
 
 
 @njit(cache=True)
