@@ -3,7 +3,7 @@
 Kinds:
   0  IDEAL             tau_applied = tau_cmd (no thrusters modelled)
   1  ALLOC_MIN_NORM    minimum-norm thrust allocation, paper eq. (59) (core/allocation_kernels.py)
-  2  ALLOC_CONSTRAINED the same with per-thruster force limits (bounded least squares)
+  2  ALLOC_CONSTRAINED the same with per-thruster force limits (strict priority, allocation.constrained)
   3  SURFACES          fins, propellers and thrusters together, with actuator states (fin
                        deflections, propeller rates): ``surface_kernels.surfaces_stage``, called
                        by the pipeline's stage right-hand side (it needs the plant state and the
