@@ -86,6 +86,24 @@ def test_chunks_lost_with_their_workers_are_resubmitted_with_a_fresh_scatter(tmp
     assert sorted(t["run"]) == list(range(6)) and (t["status"] == "ok").all()
 
 
+def test_a_worker_lost_while_the_vehicle_is_scattered_costs_a_round_not_runs(tmp_path, monkeypatch):
+    import distributed
+    from distributed.comm.core import CommClosedError
+
+    class DiesDuringScatter(_FlakyClient):
+        def scatter(self, value, broadcast=False, hash=True):
+            if not self.scatters:
+                self.scatters += 1
+                raise CommClosedError("in <TCP (closed) ConnectionPool.scatter local=tcp://127.0.0.1:1>")
+            return super().scatter(value, broadcast, hash)
+
+    monkeypatch.setattr(distributed, "as_completed", lambda fs: iter(list(fs)))
+    cfg = parse_study({**STUDY, "study": {**STUDY["study"], "runs": 3}})
+    client = DiesDuringScatter(())
+    res = runner.run_study(cfg, tmp_path / "s", client=client, figures=False)
+    assert client.scatters == 2 and res.lost_runs == 0 and res.stats["errors"] == 0
+
+
 def test_chunks_lost_every_round_are_recorded_and_counted(tmp_path, monkeypatch):
     import distributed
 

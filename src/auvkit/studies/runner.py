@@ -19,7 +19,8 @@ counts them, and ``auvkit sweep`` then exits non-zero).
 
 Losing dask workers costs time, never runs: a chunk whose worker (or whose copy of the
 scattered vehicle) was lost is submitted again, with the vehicle scattered again, up to
-:data:`LOST_ROUNDS` times; with no worker left the sweep waits for one to join.
+:data:`LOST_ROUNDS` times (a worker lost while the vehicle is being scattered costs a round
+too); with no worker left the sweep waits for one to join.
 
 Only one process writes into a study folder at a time: the folder's lock
 (:func:`auvkit.io.lock.folder_lock`) names the other sweep when a second one is started, and
@@ -415,7 +416,13 @@ def _run_dask(cfg, plan, chunk_dir, client, vehicle, progress, done, total) -> t
             resubmitted += len(pending)
         _wait_for_a_worker(client)
         # scattered again each round: the copies held by lost workers are gone with them
-        vfut = client.scatter(vehicle, broadcast=True, hash=False)
+        try:
+            vfut = client.scatter(vehicle, broadcast=True, hash=False)
+        except Exception as exc:  # a worker lost while the vehicle is sent: the next round
+            if not (_is_lost(exc) or isinstance(exc, OSError | TimeoutError)):
+                raise
+            last.update(dict.fromkeys(pending, exc))
+            continue
         futures = {}
         for a, b in pending:
             key = f"auvkit-{cfg.study.name}-{a}-{b}-{uuid.uuid4().hex[:8]}"  # fresh: a retry is a new task
