@@ -160,14 +160,19 @@ def test_vehicle_at_rest_in_a_current_drifts_with_it(bandara, engine):
     assert np.dot(r.position[-1], vc) > 0.5 * np.dot(vc, vc) * t_final
 
 
-def test_time_varying_current_runs_in_python(bandara):
+def test_time_varying_current_runs_in_both_engines_and_tau_e_of_time_in_python(bandara):
     def current(t):
         return np.array([0.2 * np.sin(0.1 * t), 0.1, 0.0])
 
     r = simulate(bandara, None, t_final=2.0, dt=0.01, current=current)
+    assert r.meta["engine"] == "compiled" and r.ok  # tabulated at the RK4 stage times
+    p = simulate(bandara, None, t_final=2.0, dt=0.01, current=current, engine="python")
+    np.testing.assert_allclose(r.x, p.x, rtol=0, atol=1e-12)
+    # a disturbance wrench that is a function of time has no compiled twin
+    r = simulate(bandara, None, t_final=2.0, dt=0.01, tau_e=lambda t: np.array([np.sin(t), 0, 0, 0, 0, 0]))
     assert r.meta["engine"] == "python" and r.ok
     with pytest.raises(ConfigError, match="compiled engine"):
-        simulate(bandara, None, t_final=2.0, dt=0.01, current=current, engine="compiled")
+        simulate(bandara, None, t_final=2.0, dt=0.01, tau_e=lambda t: np.zeros(6), engine="compiled")
 
 
 @pytest.mark.parametrize(("engine", "method"), [("compiled", "rk4"), ("python", "rk4"), ("python", "DOP853")])
