@@ -62,6 +62,18 @@ class _FlakyClient:
         return _Future(fn(cfg, a, b, vehicle))
 
 
+class _Hopeless(_FlakyClient):
+    """A client that loses the chunk of run 0 every time it is submitted."""
+
+    def submit(self, fn, cfg, a, b, vehicle, pure=False, key=None):
+        if a == 0:
+            return _Future(exc=concurrent.futures.CancelledError("lost again"))
+        return _Future(fn(cfg, a, b, vehicle))
+
+    def close(self):
+        pass
+
+
 def test_chunks_lost_with_their_workers_are_resubmitted_with_a_fresh_scatter(tmp_path, monkeypatch):
     import distributed
 
@@ -74,19 +86,31 @@ def test_chunks_lost_with_their_workers_are_resubmitted_with_a_fresh_scatter(tmp
     assert sorted(t["run"]) == list(range(6)) and (t["status"] == "ok").all()
 
 
+def test_a_worker_lost_while_the_vehicle_is_scattered_costs_a_round_not_runs(tmp_path, monkeypatch):
+    import distributed
+    from distributed.comm.core import CommClosedError
+
+    class DiesDuringScatter(_FlakyClient):
+        def scatter(self, value, broadcast=False, hash=True):
+            if not self.scatters:
+                self.scatters += 1
+                raise CommClosedError("in <TCP (closed) ConnectionPool.scatter local=tcp://127.0.0.1:1>")
+            return super().scatter(value, broadcast, hash)
+
+    monkeypatch.setattr(distributed, "as_completed", lambda fs: iter(list(fs)))
+    cfg = parse_study({**STUDY, "study": {**STUDY["study"], "runs": 3}})
+    client = DiesDuringScatter(())
+    res = runner.run_study(cfg, tmp_path / "s", client=client, figures=False)
+    assert client.scatters == 2 and res.lost_runs == 0 and res.stats["errors"] == 0
+
+
 def test_chunks_lost_every_round_are_recorded_and_counted(tmp_path, monkeypatch):
     import distributed
-
-    class Hopeless(_FlakyClient):
-        def submit(self, fn, cfg, a, b, vehicle, pure=False, key=None):
-            if a == 0:
-                return _Future(exc=concurrent.futures.CancelledError("lost again"))
-            return _Future(fn(cfg, a, b, vehicle))
 
     monkeypatch.setattr(distributed, "as_completed", lambda fs: iter(list(fs)))
     monkeypatch.setattr(runner, "LOST_ROUNDS", 2)
     cfg = parse_study({**STUDY, "study": {**STUDY["study"], "runs": 3}})
-    res = runner.run_study(cfg, tmp_path / "s", client=Hopeless(()), figures=False)
+    res = runner.run_study(cfg, tmp_path / "s", client=_Hopeless(()), figures=False)
     assert res.lost_runs == 1 and res.stats["errors"] == 1
     # completed by --retry-failed once the cluster behaves
     res = runner.run_study(cfg, tmp_path / "s", client=_FlakyClient(()), figures=False, retry_failed=True)
@@ -100,3 +124,30 @@ def test_a_sweep_whose_scheduler_does_not_answer_leaves_no_folder(tmp_path):
     with pytest.raises(ConfigError, match="cannot connect"):
         runner.run_study(cfg, tmp_path / "out", scheduler="tcp://127.0.0.1:9", connect_timeout=0.5)
     assert not (tmp_path / "out").exists()
+
+
+def test_the_sweep_command_exits_3_naming_retry_failed_and_that_completes_it(tmp_path, monkeypatch):
+    """Runs lost every round: `auvkit sweep` exits 3 with one line; `--retry-failed` completes them."""
+    import distributed
+    import tomli_w
+
+    from tests.robustness.harness import run_cli
+
+    class Healthy(_FlakyClient):
+        def close(self):
+            pass
+
+    study = {**STUDY, "study": {**STUDY["study"], "runs": 3}}
+    (tmp_path / "st.toml").write_bytes(tomli_w.dumps(study).encode())
+    monkeypatch.setattr(distributed, "as_completed", lambda fs: iter(list(fs)))
+    monkeypatch.setattr(runner, "LOST_ROUNDS", 1)
+    monkeypatch.setattr(runner, "_connect", lambda scheduler, timeout: _Hopeless(()))
+    argv = ["sweep", "st.toml", "-o", "out", "-q", "--no-figures", "--scheduler", "tcp://127.0.0.1:1"]
+    r = run_cli(argv, tmp_path)
+    assert r.code == 3 and len(r.err_lines) == 1, r.stderr
+    assert "1 of 3 runs failed as whole chunks" in r.err_lines[0] and "--retry-failed" in r.err_lines[0]
+    monkeypatch.setattr(runner, "_connect", lambda scheduler, timeout: Healthy(()))
+    r = run_cli([*argv, "--retry-failed"], tmp_path)
+    assert r.code == 0, r.stderr
+    t = pd.read_parquet(tmp_path / "out" / "runs.parquet")
+    assert sorted(t["run"]) == [0, 1, 2] and (t["status"] == "ok").all()
