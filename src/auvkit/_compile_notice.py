@@ -76,18 +76,30 @@ def measured() -> dict[str, float]:
     return _measured
 
 
+def record(what: str, seconds: float) -> None:
+    """Keep ``seconds`` as this machine's measured time of ``what`` in :data:`TIMES_FILE` now."""
+    measured()[what] = float(seconds)
+    _write({what: float(seconds)})
+
+
 def _save() -> None:
     """At exit: this process's compile times per group into :data:`TIMES_FILE` (best effort)."""
-    import json
-
-    path = _times_path()
-    if path is None or not log:
+    if not log:
         return
     totals: dict[str, float] = {}
     for what, seconds in log:
         totals[what] = totals.get(what, 0.0) + seconds
+    _write({k: v for k, v in totals.items() if v >= 0.01})
+
+
+def _write(new: dict[str, float]) -> None:
+    import json
+
+    path = _times_path()
+    if path is None:
+        return
     data = dict(measured())
-    data.update({k: round(v, 2) for k, v in totals.items() if v >= 0.01})
+    data.update({k: round(v, 2) for k, v in new.items()})
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     try:
         tmp.write_text(json.dumps(data, indent=1, sort_keys=True), encoding="utf-8")

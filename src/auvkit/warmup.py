@@ -185,19 +185,28 @@ def ensure_warm(jobs: int | None = None, quiet: bool = False) -> bool:
 
     if is_warm():
         return False
+    from auvkit import _compile_notice
+
     jobs = jobs or min(2, os.cpu_count() or 1)
+    what = f"the complete warm-up in {jobs} process(es)"
+    seen = _compile_notice.measured().get(what)
+    estimate = (f"about {seen:.0f} s, as measured on this machine" if seen is not None
+                else f"about {_ESTIMATE_S / min(jobs, 2):.0f} s on {jobs} core(s)")
     if not quiet:
-        print(f"auvkit: compiling the kernels for the first run (once per install, about "
-              f"{_ESTIMATE_S / min(jobs, 2):.0f} s on {jobs} core(s))...", file=sys.stderr, flush=True)
+        print(f"auvkit: compiling the kernels for the first run (once per install, {estimate})...",
+              file=sys.stderr, flush=True)
+    t0 = time.perf_counter()
     try:
         warmup(jobs=jobs, stream=io.StringIO())
     except ConfigError:
         return False
+    _compile_notice.record(what, time.perf_counter() - t0)
     return True
 
 
-#: about how long a complete warm-up takes in one process on a quiet machine (s)
-_ESTIMATE_S = 90.0
+#: how long a complete cold warm-up takes in one process (s): 220 s in two processes on a quiet
+#: 2-core 2.0 GHz Xeon (the clean-clone CI run of 2026-12-16, ``auvkit warmup``)
+_ESTIMATE_S = 440.0
 
 
 def run_step(name: str) -> float:

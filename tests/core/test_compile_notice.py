@@ -61,3 +61,22 @@ def test_a_cold_compile_is_measured_and_the_next_cold_one_says_the_measured_time
     line = next(ln for ln in again.stderr.splitlines() if ln.startswith("auvkit: compiling"))
     assert "as measured on this machine" in line
     assert not any(p.name.endswith(".tmp") for p in (tmp_path / "c2").iterdir())
+
+
+def test_record_keeps_a_measured_time_beside_the_cache(tmp_path, monkeypatch):
+    import json
+
+    from auvkit import _compile_notice as cn
+
+    path = tmp_path / cn.TIMES_FILE
+    monkeypatch.setattr(cn, "_times_path", lambda: path)
+    monkeypatch.setattr(cn, "_measured", None)
+    path.write_text('{"the closed-loop kernels": 150.0}')
+    cn.record("the complete warm-up in 2 process(es)", 219.94)
+    data = json.loads(path.read_text())
+    assert data == {"the closed-loop kernels": 150.0, "the complete warm-up in 2 process(es)": 219.94}
+    assert cn._estimate("the closed-loop kernels", 140.0) == "about 150 s, as measured on this machine"
+    assert cn._estimate("never compiled here", 7.0) == "about 7 s on 2 cores"
+    path.write_text("not json")  # a damaged file is ignored, not an error
+    monkeypatch.setattr(cn, "_measured", None)
+    assert cn.measured() == {}
