@@ -115,3 +115,26 @@ def test_a_gridded_current_file_is_relative_to_the_study_file(tmp_path):
     assert cfg.environment.current.file == str(tmp_path / "field.nc")
     chunk = run_chunk(cfg, 0, 2)
     assert chunk.columns["status"] == ["ok", "ok"]
+
+
+def test_a_grid_that_does_not_cover_the_runs_fails_before_any_folder(tmp_path):
+    import xarray as xr
+
+    from auvkit.studies.runner import run_study
+
+    x = np.linspace(-1.0, 1.0, 3)  # 2 m wide: the runs' region with its 5 m margin is not inside
+    u = np.full((2, 3, 3), 0.1)
+    ds = xr.Dataset({"u": (("depth", "y", "x"), u), "v": (("depth", "y", "x"), 0.0 * u)},
+                    coords={"x": x, "y": x, "depth": np.array([0.0, 10.0])})
+    ds.to_netcdf(tmp_path / "small.nc")
+    text = (
+        '[study]\nname = "g"\nruns = 2\nseed = 1\n'
+        '[simulation]\nt_final = 2.0\ndt = 0.02\nlog_interval = 0.5\n'
+        '[reference]\ntype = "hold"\nposition = [0.5, 0.0, 0.3]\n'
+        '[environment.current]\ntype = "grid"\nfile = "small.nc"\n'
+    )
+    (tmp_path / "g.toml").write_text(text)
+    cfg = load_study(tmp_path / "g.toml")
+    with pytest.raises(ConfigError, match="environment.current"):
+        run_study(cfg, tmp_path / "out", figures=False)
+    assert not (tmp_path / "out").exists()

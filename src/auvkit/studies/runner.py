@@ -283,6 +283,10 @@ def run_study(
         raise ConfigError(f"workers must be >= 1, got {workers}")
     if vehicle is None:
         vehicle = prepare(cfg).vehicle  # fail fast on a bad vehicle, before any folder is touched
+    if cfg.environment.current is not None:
+        from auvkit.studies.montecarlo import study_ocean
+
+        study_ocean(prepare(cfg, vehicle))  # and on an ocean file that is bad or too small
     own = None
     if client is None and scheduler is not None:
         own = client = _connect(scheduler, connect_timeout)  # before any folder is touched
