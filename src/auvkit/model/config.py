@@ -32,6 +32,15 @@ __all__ = [
 Vec3 = Annotated[list[float], Field(min_length=3, max_length=3)]
 
 
+def _unit_direction(values: Any) -> np.ndarray:
+    """``values`` (3 finite numbers) normalised; a zero vector is an error."""
+    d = _finite(values, "direction")
+    n = float(np.linalg.norm(d))
+    if n < 1e-9:
+        raise ValueError("direction is the zero vector")
+    return d / n
+
+
 def _finite(values: Any, what: str) -> np.ndarray:
     try:
         check_numbers(values)
@@ -250,11 +259,7 @@ class ThrusterConfig(_Strict):
     @field_validator("direction")
     @classmethod
     def _dir(cls, v: list[float]) -> list[float]:
-        d = _finite(v, "direction")
-        n = float(np.linalg.norm(d))
-        if n < 1e-9:
-            raise ValueError("direction is the zero vector")
-        return [float(x) for x in d / n]
+        return [float(x) for x in _unit_direction(v)]
 
 
 
@@ -327,11 +332,7 @@ class FinConfig(_Strict):
     @field_validator("direction")
     @classmethod
     def _dir(cls, v: list[float]) -> list[float]:
-        d = _finite(v, "direction")
-        n = float(np.linalg.norm(d))
-        if n < 1e-9:
-            raise ValueError("direction is the zero vector")
-        d = d / n
+        d = _unit_direction(v)
         if abs(d[0]) > 1e-9:
             raise ValueError("direction must be normal to the body x axis (the fin's chord)")
         return [float(x) for x in d]
@@ -360,11 +361,7 @@ class PropellerConfig(_Strict):
     @field_validator("direction")
     @classmethod
     def _dir(cls, v: list[float]) -> list[float]:
-        d = _finite(v, "direction")
-        n = float(np.linalg.norm(d))
-        if n < 1e-9:
-            raise ValueError("direction is the zero vector")
-        return [float(x) for x in d / n]
+        return [float(x) for x in _unit_direction(v)]
 
     @field_validator("spin")
     @classmethod
