@@ -91,15 +91,17 @@ W_S = 62  # s (6)
 W_DNU = 68  # nu_d, desired body frame (6)
 W_DNUD = 74  # nu_d', desired body frame (6)
 W_K = 80  # k (3)
-W_COL = 83  # one regressor column (6)
+W_COL = 83  # the wrench of the mass, buoyancy and restoring terms before masking (6)
 W_RD = 89  # R_d (9)
 W_TAU = 98  # Phi theta_hat - K_D s before saturation (6)
 W_T = 104  # time of the cached evaluation
 W_VALID = 105  # 1.0: the cache holds (W_T, W_Z)
 W_ZM = 106  # the measured plant state (13), when there is measurement noise
 W_SE = 119  # s as seen by the adaptation (6): s, with saturated DOFs zeroed when freezing
-W_Z = 125  # copy of z (NZ), then Phi^T s (NPAR), then theta_hat' (NPAR)
-N_WORK_FIXED = 125
+W_G = 125  # g = [s_1 x b_2 + s_2 x b_1; s_2 x b_2] of s_e (6), for the mass entries' Phi^T s
+W_MV = 131  # sum over the Coriolis mass entries of theta_k E_k v (6)
+W_Z = 137  # copy of z (NZ), then Phi^T s (NPAR), then theta_hat' (NPAR)
+N_WORK_FIXED = 137
 
 # measurement-noise table at cp[H_NOISE]: n samples, sample time, start time, then n rows of
 # NOISE_W values: position (3, m), attitude (3, small rotation vector in body axes, rad), nu (6)
@@ -264,82 +266,6 @@ def _prepare(t, z, zo, cp, w):  # pragma: no cover - compiled
         cp[w + W_K + 2] = cp[rd + 6 + 2]
 
 
-@njit(cache=True, inline="always")
-def _column(cp, w, tb, a_off, v_arr, v_off, b_off):  # pragma: no cover - compiled
-    """Regressor column of the term at ``cp[tb:]`` into the workspace (W_COL)."""
-    c = w + W_COL
-    for r in range(6):
-        cp[c + r] = 0.0
-    kind = int(cp[tb + T_KIND])
-    i = int(cp[tb + T_I])
-    j = int(cp[tb + T_J])
-    if kind == MASS:
-        cp[c + i] += cp[a_off + j]
-        if i != j:
-            cp[c + j] += cp[a_off + i]
-        if cp[tb + T_COR] != 0.0:
-            # E v, then C_E(v) b = [b2 x alpha; b1 x alpha + b2 x beta], alpha/beta the halves of E v
-            ev0 = 0.0
-            ev1 = 0.0
-            ev2 = 0.0
-            ev3 = 0.0
-            ev4 = 0.0
-            ev5 = 0.0
-            vj = v_arr[v_off + j]
-            vi = v_arr[v_off + i]
-            for pass_ in range(2):
-                r = i if pass_ == 0 else j
-                val = vj if pass_ == 0 else vi
-                if pass_ == 1 and i == j:
-                    break
-                if r == 0:
-                    ev0 += val
-                elif r == 1:
-                    ev1 += val
-                elif r == 2:
-                    ev2 += val
-                elif r == 3:
-                    ev3 += val
-                elif r == 4:
-                    ev4 += val
-                else:
-                    ev5 += val
-            b0 = cp[b_off]
-            b1 = cp[b_off + 1]
-            b2 = cp[b_off + 2]
-            b3 = cp[b_off + 3]
-            b4 = cp[b_off + 4]
-            b5 = cp[b_off + 5]
-            cp[c] += b4 * ev2 - b5 * ev1
-            cp[c + 1] += b5 * ev0 - b3 * ev2
-            cp[c + 2] += b3 * ev1 - b4 * ev0
-            cp[c + 3] += b1 * ev2 - b2 * ev1 + b4 * ev5 - b5 * ev4
-            cp[c + 4] += b2 * ev0 - b0 * ev2 + b5 * ev3 - b3 * ev5
-            cp[c + 5] += b0 * ev1 - b1 * ev0 + b3 * ev4 - b4 * ev3
-    elif kind == DLIN:
-        cp[c + i] = cp[b_off + j]
-    elif kind == DQUAD:
-        cp[c + i] = abs(v_arr[v_off + j]) * cp[b_off + j]
-    elif kind == BUOY:
-        cp[c] = -cp[w + W_K]
-        cp[c + 1] = -cp[w + W_K + 1]
-        cp[c + 2] = -cp[w + W_K + 2]
-    elif kind == RMOM:
-        k0 = cp[w + W_K]
-        k1 = cp[w + W_K + 1]
-        k2 = cp[w + W_K + 2]
-        # -(e_i x k)
-        if i == 0:
-            cp[c + 4] = k2
-            cp[c + 5] = -k1
-        elif i == 1:
-            cp[c + 3] = -k2
-            cp[c + 5] = k0
-        else:
-            cp[c + 3] = k1
-            cp[c + 4] = -k0
-
-
 @njit(cache=True)
 def noise_index(t, n, dt_n, t0):  # pragma: no cover - compiled
     """Row of the noise table held at time t (zero-order hold, clipped to the table)."""
@@ -382,42 +308,127 @@ def _measure(t, z, cp, w):  # pragma: no cover - compiled
 
 @njit(cache=True)
 def _terms(z, cp, w, npar, ndof, adapt, a_off, b_off, v_arr, v_off, phis, do_tau):  # pragma: no cover
-    """Accumulate Phi theta_hat into W_TAU (when ``do_tau``) and Phi^T s_e into ``phis``."""
+    """Accumulate Phi theta_hat into W_TAU (when ``do_tau``) and Phi^T s_e into ``phis``.
+
+    No column of Phi is formed. A mass entry (i, j) has the column ``E a + c C_E(v) b`` with E
+    the symmetric unit matrix at (i, j) and ``C_E(v) b = [b_2 x alpha; b_1 x alpha + b_2 x beta]``,
+    ``[alpha; beta] = E v`` (Fossen 2021 eq. 6.43; halves 1, 2 of 6-vectors). Both products are
+    linear in E, so
+
+      s^T C_E(v) b = (E v)^T g,    g = [s_1 x b_2 + s_2 x b_1; s_2 x b_2]   (triple product),
+      sum_k theta_k C_{E_k}(v) b = C(m) b  with  m = sum_k c_k theta_k E_k v,
+
+    i.e. O(1) work per term and one cross-product pass for all of them. ``s_e`` is zero on
+    the uncontrolled DOFs (:func:`_prepare`), so the sums over the controlled rows are sums
+    over all six; the wrench is added to the controlled rows only (K_D > 0 marks them).
+    """
+    se = w + W_SE
+    s0 = cp[se]
+    s1 = cp[se + 1]
+    s2 = cp[se + 2]
+    s3 = cp[se + 3]
+    s4 = cp[se + 4]
+    s5 = cp[se + 5]
+    b0 = cp[b_off]
+    b1 = cp[b_off + 1]
+    b2 = cp[b_off + 2]
+    b3 = cp[b_off + 3]
+    b4 = cp[b_off + 4]
+    b5 = cp[b_off + 5]
+    g = w + W_G
+    cp[g] = s1 * b5 - s2 * b4 + s4 * b2 - s5 * b1
+    cp[g + 1] = s2 * b3 - s0 * b5 + s5 * b0 - s3 * b2
+    cp[g + 2] = s0 * b4 - s1 * b3 + s3 * b1 - s4 * b0
+    cp[g + 3] = s4 * b5 - s5 * b4
+    cp[g + 4] = s5 * b3 - s3 * b5
+    cp[g + 5] = s3 * b4 - s4 * b3
+    acc = w + W_COL  # the wrench of the mass, buoyancy and restoring terms, all six rows
+    mv = w + W_MV
+    for r in range(6):
+        cp[acc + r] = 0.0
+        cp[mv + r] = 0.0
+    k0 = cp[w + W_K]
+    k1 = cp[w + W_K + 1]
+    k2 = cp[w + W_K + 2]
     for k in range(npar):
         tb = H_TERMS + TW * k
         th = z[13 + k] if adapt else cp[tb + T_THETA0]
         kind = int(cp[tb + T_KIND])
         i = int(cp[tb + T_I])
         j = int(cp[tb + T_J])
-        # terms whose column has one non-zero row (diagonal damping, a diagonal mass without
-        # Coriolis) skip the full column; K_D > 0 marks the controlled DOFs
-        single = True
-        if kind == DLIN:
+        if kind == MASS:
+            cor = cp[tb + T_COR] != 0.0
+            ai = cp[a_off + i]
+            if i == j:
+                ph = cp[se + i] * ai
+                if cor:
+                    vi = v_arr[v_off + i]
+                    ph += vi * cp[g + i]
+                    if do_tau:
+                        cp[mv + i] += th * vi
+                if do_tau:
+                    cp[acc + i] += th * ai
+            else:
+                aj = cp[a_off + j]
+                ph = cp[se + i] * aj + cp[se + j] * ai
+                if cor:
+                    vi = v_arr[v_off + i]
+                    vj = v_arr[v_off + j]
+                    ph += vj * cp[g + i] + vi * cp[g + j]
+                    if do_tau:
+                        cp[mv + i] += th * vj
+                        cp[mv + j] += th * vi
+                if do_tau:
+                    cp[acc + i] += th * aj
+                    cp[acc + j] += th * ai
+            cp[phis + k] = ph
+        elif kind == DLIN or kind == DQUAD:
+            # a column with one non-zero row, e_i (|v_j|) b_j
             val = cp[b_off + j]
-        elif kind == DQUAD:
-            val = abs(v_arr[v_off + j]) * cp[b_off + j]
-        elif kind == MASS and i == j and cp[tb + T_COR] == 0.0:
-            val = cp[a_off + j]
-        else:
-            single = False
-            val = 0.0
-        if single:
+            if kind == DQUAD:
+                val *= abs(v_arr[v_off + j])
             if cp[H_KD + i] > 0.0:
                 if do_tau:
                     cp[w + W_TAU + i] += val * th
-                cp[phis + k] = val * cp[w + W_SE + i]
+                cp[phis + k] = val * cp[se + i]
             else:
                 cp[phis + k] = 0.0
-            continue
-        _column(cp, w, tb, a_off, v_arr, v_off, b_off)
-        acc = 0.0
+        elif kind == BUOY:
+            # column -[k; 0]
+            cp[phis + k] = -(s0 * k0 + s1 * k1 + s2 * k2)
+            if do_tau:
+                cp[acc] -= th * k0
+                cp[acc + 1] -= th * k1
+                cp[acc + 2] -= th * k2
+        elif kind == RMOM:
+            # column -[0; e_i x k]
+            if i == 0:
+                c3, c4, c5 = 0.0, k2, -k1
+            elif i == 1:
+                c3, c4, c5 = -k2, 0.0, k0
+            else:
+                c3, c4, c5 = k1, -k0, 0.0
+            cp[phis + k] = s3 * c3 + s4 * c4 + s5 * c5
+            if do_tau:
+                cp[acc + 3] += th * c3
+                cp[acc + 4] += th * c4
+                cp[acc + 5] += th * c5
+    if do_tau:
+        m0 = cp[mv]
+        m1 = cp[mv + 1]
+        m2 = cp[mv + 2]
+        m3 = cp[mv + 3]
+        m4 = cp[mv + 4]
+        m5 = cp[mv + 5]
+        cp[acc] += b4 * m2 - b5 * m1
+        cp[acc + 1] += b5 * m0 - b3 * m2
+        cp[acc + 2] += b3 * m1 - b4 * m0
+        cp[acc + 3] += b1 * m2 - b2 * m1 + b4 * m5 - b5 * m4
+        cp[acc + 4] += b2 * m0 - b0 * m2 + b5 * m3 - b3 * m5
+        cp[acc + 5] += b0 * m1 - b1 * m0 + b3 * m4 - b4 * m3
         for d in range(ndof):
             r = int(cp[H_DOFS + d])
-            col = cp[w + W_COL + r]
-            if do_tau:
-                cp[w + W_TAU + r] += col * th
-            acc += col * cp[w + W_SE + r]
-        cp[phis + k] = acc
+            cp[w + W_TAU + r] += cp[acc + r]
 
 
 @njit(cache=True, inline="always")

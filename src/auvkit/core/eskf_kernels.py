@@ -77,7 +77,8 @@ S_NREJ = 19  # innovations rejected by the gate
 S_NUPD = 20  # scalar updates applied
 N_ES = 24
 
-N_WK = 36 + N_ERR * N_ERR  # scratch floats of eskf_predict
+N_WK_ROW = 9 * N_ERR  # eskf_predict's scratch: M = F_x P (9 x 15, by column), then P[0:9, 0:9] (9 x 9)
+N_WK = 36 + N_ERR * N_ERR  # scratch floats of eskf_predict (then of the updates: h, dx, Ph, R, ...)
 
 N_HIST = 256  # nominal p, v, q of the last N_HIST steps (delayed measurements)
 N_HV = 10
@@ -85,7 +86,7 @@ N_HV = 10
 _FIRST_DRAW = 32  # the filter's initial-error draws follow the sensors' (STREAM_NAV_INIT)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def _quat_mul(a, b, out):  # pragma: no cover - compiled
     """out = a (x) b (Hamilton, scalar first); Sola (2017) eq. (12)."""
     out[0] = a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3]
@@ -94,38 +95,7 @@ def _quat_mul(a, b, out):  # pragma: no cover - compiled
     out[3] = a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0]
 
 
-@njit(cache=True, nogil=True)
-def _quat_exp(v0, v1, v2, out):  # pragma: no cover - compiled
-    """q{theta} = Exp(theta) for the rotation vector theta (rad); Sola (2017) eq. (101)."""
-    a = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)
-    if a < 1e-12:
-        out[0] = 1.0
-        out[1] = 0.5 * v0
-        out[2] = 0.5 * v1
-        out[3] = 0.5 * v2
-        return
-    s = math.sin(0.5 * a) / a
-    out[0] = math.cos(0.5 * a)
-    out[1] = s * v0
-    out[2] = s * v1
-    out[3] = s * v2
-
-
-@njit(cache=True, nogil=True, inline="always")
-def _rot4(e0, e1, e2, e3, R):  # pragma: no cover - compiled
-    """R_b^n of a unit quaternion given as scalars; Fossen (2021) eq. (2.72)."""
-    R[0, 0] = 1.0 - 2.0 * (e2 * e2 + e3 * e3)
-    R[0, 1] = 2.0 * (e1 * e2 - e3 * e0)
-    R[0, 2] = 2.0 * (e1 * e3 + e2 * e0)
-    R[1, 0] = 2.0 * (e1 * e2 + e3 * e0)
-    R[1, 1] = 1.0 - 2.0 * (e1 * e1 + e3 * e3)
-    R[1, 2] = 2.0 * (e2 * e3 - e1 * e0)
-    R[2, 0] = 2.0 * (e1 * e3 - e2 * e0)
-    R[2, 1] = 2.0 * (e2 * e3 + e1 * e0)
-    R[2, 2] = 1.0 - 2.0 * (e1 * e1 + e2 * e2)
-
-
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, inline="always", _nrt=False)
 def _qmul(a0, a1, a2, a3, b0, b1, b2, b3):  # pragma: no cover - compiled
     """a (x) b on scalars (Hamilton, scalar first); Sola (2017) eq. (12)."""
     return (
@@ -136,7 +106,7 @@ def _qmul(a0, a1, a2, a3, b0, b1, b2, b3):  # pragma: no cover - compiled
     )
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, inline="always", _nrt=False)
 def _qexp(v0, v1, v2):  # pragma: no cover - compiled
     """Exp(theta) as four scalars; Sola (2017) eq. (101)."""
     a = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)
@@ -146,29 +116,7 @@ def _qexp(v0, v1, v2):  # pragma: no cover - compiled
     return math.cos(0.5 * a), s * v0, s * v1, s * v2
 
 
-@njit(cache=True, nogil=True)
-def _rot_exp_T(v0, v1, v2, C):  # pragma: no cover - compiled
-    """C = R{theta}^T = Exp(-[theta]x), Rodrigues' formula; Sola (2017) eq. (77)."""
-    a = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)
-    if a < 1e-12:
-        s = 1.0
-        c = 0.5
-    else:
-        s = math.sin(a) / a
-        c = (1.0 - math.cos(a)) / (a * a)
-    # R = I + s [v]x + c [v]x^2, transposed: I - s [v]x + c [v]x^2
-    C[0, 0] = 1.0 - c * (v1 * v1 + v2 * v2)
-    C[1, 1] = 1.0 - c * (v0 * v0 + v2 * v2)
-    C[2, 2] = 1.0 - c * (v0 * v0 + v1 * v1)
-    C[0, 1] = s * v2 + c * v0 * v1
-    C[1, 0] = -s * v2 + c * v0 * v1
-    C[0, 2] = -s * v1 + c * v0 * v2
-    C[2, 0] = s * v1 + c * v0 * v2
-    C[1, 2] = s * v0 + c * v1 * v2
-    C[2, 1] = -s * v0 + c * v1 * v2
-
-
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def eskf_init(x_true, key, ep, es, P, hist):  # pragma: no cover - compiled
     """Initialise at the true state, plus (``ep[E_INIT_ERR]``) an error drawn from P0.
 
@@ -178,24 +126,35 @@ def eskf_init(x_true, key, ep, es, P, hist):  # pragma: no cover - compiled
     """
     for j in range(N_ES):
         es[j] = 0.0
-    R = np.empty((3, 3))
-    sk._rot(x_true[3:7], R)
-    dpv = np.zeros(9)
+    # the initial error (p, v, theta) is drawn into hist[0, 0:9] (scratch: hist is filled below)
+    dpv = hist[0]
+    for j in range(9):
+        dpv[j] = 0.0
     if ep[E_INIT_ERR] != 0.0:
         for j in range(9):
             c = stream_counter(STREAM_NAV_INIT, 0, 2 * (_FIRST_DRAW + j))
             dpv[j] = ep[E_P0 + j] * normal_pair(key, c)[0]
+    e0, e1, e2, e3 = x_true[3], x_true[4], x_true[5], x_true[6]
+    cq = 2.0 / (e0 * e0 + e1 * e1 + e2 * e2 + e3 * e3)
+    u, v, w = x_true[7], x_true[8], x_true[9]
+    # R v_body with R = R_b^n(q), Fossen (2021) eq. (2.72)
+    es[S_V] = ((1.0 - cq * (e2 * e2 + e3 * e3)) * u + cq * (e1 * e2 - e3 * e0) * v
+               + cq * (e1 * e3 + e2 * e0) * w)
+    es[S_V + 1] = (cq * (e1 * e2 + e3 * e0) * u + (1.0 - cq * (e1 * e1 + e3 * e3)) * v
+                   + cq * (e2 * e3 - e1 * e0) * w)
+    es[S_V + 2] = (cq * (e1 * e3 - e2 * e0) * u + cq * (e2 * e3 + e1 * e0) * v
+                   + (1.0 - cq * (e1 * e1 + e2 * e2)) * w)
     for j in range(3):
         es[S_P + j] = x_true[j] - dpv[j]
-        es[S_V + j] = R[j, 0] * x_true[7] + R[j, 1] * x_true[8] + R[j, 2] * x_true[9] - dpv[3 + j]
+        es[S_V + j] -= dpv[3 + j]
         es[S_W + j] = x_true[10 + j]
     # q_true = q_nom (x) q{dtheta}  =>  q_nom = q_true (x) q{-dtheta}
-    dq = np.empty(4)
-    _quat_exp(-dpv[6], -dpv[7], -dpv[8], dq)
-    qn = np.empty(4)
-    _quat_mul(x_true[3:7], dq, qn)
-    for j in range(4):
-        es[S_Q + j] = qn[j]
+    d0, d1, d2, d3 = _qexp(-dpv[6], -dpv[7], -dpv[8])
+    n0, n1, n2, n3 = _qmul(e0, e1, e2, e3, d0, d1, d2, d3)
+    es[S_Q] = n0
+    es[S_Q + 1] = n1
+    es[S_Q + 2] = n2
+    es[S_Q + 3] = n3
     for a in range(N_ERR):
         for b in range(N_ERR):
             P[a, b] = 0.0
@@ -205,7 +164,7 @@ def eskf_init(x_true, key, ep, es, P, hist):  # pragma: no cover - compiled
             hist[r, j] = es[j]
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def eskf_predict(w_m, f_m, T, ep, es, P, wk):  # pragma: no cover - compiled
     """Propagate the nominal state and P over T with the IMU increment (w_m, f_m); Sola Sec. 5.4.
 
@@ -217,20 +176,27 @@ def eskf_predict(w_m, f_m, T, ep, es, P, wk):  # pragma: no cover - compiled
     a0 = f_m[0] - es[S_BA]
     a1 = f_m[1] - es[S_BA + 1]
     a2 = f_m[2] - es[S_BA + 2]
-    R = wk[0:9].reshape((3, 3))
-    Rm = wk[9:18].reshape((3, 3))
-    A = wk[18:27].reshape((3, 3))
-    C = wk[27:36].reshape((3, 3))
-    M = wk[36 : 36 + N_ERR * N_ERR].reshape((N_ERR, N_ERR))
     q0, q1, q2, q3 = es[S_Q], es[S_Q + 1], es[S_Q + 2], es[S_Q + 3]
-    _rot4(q0, q1, q2, q3, R)
+    # R = R_b^n(q) at the step start, Fossen (2021) eq. (2.72) (scalars: no arrays in the hot path)
+    r00 = 1.0 - 2.0 * (q2 * q2 + q3 * q3)
+    r01 = 2.0 * (q1 * q2 - q3 * q0)
+    r02 = 2.0 * (q1 * q3 + q2 * q0)
+    r10 = 2.0 * (q1 * q2 + q3 * q0)
+    r11 = 1.0 - 2.0 * (q1 * q1 + q3 * q3)
+    r12 = 2.0 * (q2 * q3 - q1 * q0)
+    r20 = 2.0 * (q1 * q3 - q2 * q0)
+    r21 = 2.0 * (q2 * q3 + q1 * q0)
+    r22 = 1.0 - 2.0 * (q1 * q1 + q2 * q2)
     # midpoint attitude for the velocity increment (second order in T)
     h0, h1, h2, h3 = _qexp(0.5 * w0 * T, 0.5 * w1 * T, 0.5 * w2 * T)
     m0, m1, m2, m3 = _qmul(q0, q1, q2, q3, h0, h1, h2, h3)
-    _rot4(m0, m1, m2, m3, Rm)
-    c0 = Rm[0, 0] * a0 + Rm[0, 1] * a1 + Rm[0, 2] * a2
-    c1 = Rm[1, 0] * a0 + Rm[1, 1] * a1 + Rm[1, 2] * a2
-    c2 = Rm[2, 0] * a0 + Rm[2, 1] * a1 + Rm[2, 2] * a2 + ep[E_G]
+    # c = R(q_mid) a + g_n (R_b^n of the midpoint attitude, eq. 2.72)
+    c0 = ((1.0 - 2.0 * (m2 * m2 + m3 * m3)) * a0 + 2.0 * (m1 * m2 - m3 * m0) * a1
+          + 2.0 * (m1 * m3 + m2 * m0) * a2)
+    c1 = (2.0 * (m1 * m2 + m3 * m0) * a0 + (1.0 - 2.0 * (m1 * m1 + m3 * m3)) * a1
+          + 2.0 * (m2 * m3 - m1 * m0) * a2)
+    c2 = (2.0 * (m1 * m3 - m2 * m0) * a0 + 2.0 * (m2 * m3 + m1 * m0) * a1
+          + (1.0 - 2.0 * (m1 * m1 + m2 * m2)) * a2 + ep[E_G])
     # eq. (260)
     es[S_P] += es[S_V] * T + 0.5 * c0 * T * T
     es[S_P + 1] += es[S_V + 1] * T + 0.5 * c1 * T * T
@@ -249,39 +215,105 @@ def eskf_predict(w_m, f_m, T, ep, es, P, wk):  # pragma: no cover - compiled
         es[S_W + j] = w_m[j]
     # F_x of eq. (269), blocks (3x3): [0,1] = I T, [1,2] = A = -R [a]x T, [1,3] = B = -R T,
     # [2,2] = C = R{w T}^T, [2,4] = -I T; the rest identity or zero. With R at the step start.
-    for r in range(3):
-        # (R [a]x)[r, :] = [R_r1 a2 - R_r2 a1, R_r2 a0 - R_r0 a2, R_r0 a1 - R_r1 a0]
-        A[r, 0] = -(R[r, 1] * a2 - R[r, 2] * a1) * T
-        A[r, 1] = -(R[r, 2] * a0 - R[r, 0] * a2) * T
-        A[r, 2] = -(R[r, 0] * a1 - R[r, 1] * a0) * T
-    _rot_exp_T(w0 * T, w1 * T, w2 * T, C)
+    # (R [a]x)[r, :] = [R_r1 a2 - R_r2 a1, R_r2 a0 - R_r0 a2, R_r0 a1 - R_r1 a0]
+    A00 = -(r01 * a2 - r02 * a1) * T
+    A01 = -(r02 * a0 - r00 * a2) * T
+    A02 = -(r00 * a1 - r01 * a0) * T
+    A10 = -(r11 * a2 - r12 * a1) * T
+    A11 = -(r12 * a0 - r10 * a2) * T
+    A12 = -(r10 * a1 - r11 * a0) * T
+    A20 = -(r21 * a2 - r22 * a1) * T
+    A21 = -(r22 * a0 - r20 * a2) * T
+    A22 = -(r20 * a1 - r21 * a0) * T
+    B00 = r00 * T
+    B01 = r01 * T
+    B02 = r02 * T
+    B10 = r10 * T
+    B11 = r11 * T
+    B12 = r12 * T
+    B20 = r20 * T
+    B21 = r21 * T
+    B22 = r22 * T
+    # C = R{theta}^T = I - s [theta]x + c [theta]x^2, theta = w T (Rodrigues; Sola 2017 eq. 77)
+    v0 = w0 * T
+    v1 = w1 * T
+    v2 = w2 * T
+    ang = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)
+    if ang < 1e-12:
+        sr = 1.0
+        cr = 0.5
+    else:
+        sr = math.sin(ang) / ang
+        cr = (1.0 - math.cos(ang)) / (ang * ang)
+    C00 = 1.0 - cr * (v1 * v1 + v2 * v2)
+    C11 = 1.0 - cr * (v0 * v0 + v2 * v2)
+    C22 = 1.0 - cr * (v0 * v0 + v1 * v1)
+    C01 = sr * v2 + cr * v0 * v1
+    C10 = -sr * v2 + cr * v0 * v1
+    C02 = -sr * v1 + cr * v0 * v2
+    C20 = sr * v1 + cr * v0 * v2
+    C12 = sr * v0 + cr * v1 * v2
+    C21 = -sr * v0 + cr * v1 * v2
     n = N_ERR
-    # M = F_x P (row blocks)
+    # M = F_x P, rows 0..8, column by column into wk (rows 9..14 of F_x are the identity's, so
+    # M's rows there would be P's); M[r, c] at wk[9 c + r]
     for c in range(n):
-        for r in range(3):
-            M[r, c] = P[r, c] + T * P[3 + r, c]
-            s1 = P[3 + r, c]
-            s2 = 0.0
-            for k in range(3):
-                s1 += A[r, k] * P[6 + k, c] - R[r, k] * T * P[9 + k, c]
-                s2 += C[r, k] * P[6 + k, c]
-            M[3 + r, c] = s1
-            M[6 + r, c] = s2 - T * P[12 + r, c]
-            M[9 + r, c] = P[9 + r, c]
-            M[12 + r, c] = P[12 + r, c]
-    # P = M F_x^T (column blocks)
-    for r in range(n):
-        for c in range(3):
-            P[r, c] = M[r, c] + T * M[r, 3 + c]
-            s1 = M[r, 3 + c]
-            s2 = 0.0
-            for k in range(3):
-                s1 += M[r, 6 + k] * A[c, k] - M[r, 9 + k] * R[c, k] * T
-                s2 += M[r, 6 + k] * C[c, k]
-            P[r, 3 + c] = s1
-            P[r, 6 + c] = s2 - T * M[r, 12 + c]
-            P[r, 9 + c] = M[r, 9 + c]
-            P[r, 12 + c] = M[r, 12 + c]
+        p6 = P[6, c]
+        p7 = P[7, c]
+        p8 = P[8, c]
+        p9 = P[9, c]
+        p10 = P[10, c]
+        p11 = P[11, c]
+        o = 9 * c
+        wk[o] = P[0, c] + T * P[3, c]
+        wk[o + 1] = P[1, c] + T * P[4, c]
+        wk[o + 2] = P[2, c] + T * P[5, c]
+        wk[o + 3] = P[3, c] + (A00 * p6 - B00 * p9) + (A01 * p7 - B01 * p10) + (A02 * p8 - B02 * p11)
+        wk[o + 4] = P[4, c] + (A10 * p6 - B10 * p9) + (A11 * p7 - B11 * p10) + (A12 * p8 - B12 * p11)
+        wk[o + 5] = P[5, c] + (A20 * p6 - B20 * p9) + (A21 * p7 - B21 * p10) + (A22 * p8 - B22 * p11)
+        wk[o + 6] = C00 * p6 + C01 * p7 + C02 * p8 - T * P[12, c]
+        wk[o + 7] = C10 * p6 + C11 * p7 + C12 * p8 - T * P[13, c]
+        wk[o + 8] = C20 * p6 + C21 * p7 + C22 * p8 - T * P[14, c]
+    # P = M F_x^T. F_x's rows 9..14 are unit rows, so P[0:9, 9:15] = M[0:9, 9:15] and the bias
+    # block P[9:15, 9:15] is unchanged; P[0:9, 0:9] is computed row by row (the upper triangle
+    # kept and mirrored: P stays exactly symmetric)
+    for c in range(9, n):
+        for r in range(9):
+            v = wk[9 * c + r]
+            P[r, c] = v
+            P[c, r] = v
+    for r in range(9):
+        m0 = wk[r]
+        m1 = wk[9 + r]
+        m2 = wk[18 + r]
+        m3 = wk[27 + r]
+        m4 = wk[36 + r]
+        m5 = wk[45 + r]
+        m6 = wk[54 + r]
+        m7 = wk[63 + r]
+        m8 = wk[72 + r]
+        m9 = wk[81 + r]
+        m10 = wk[90 + r]
+        m11 = wk[99 + r]
+        m12 = wk[108 + r]
+        m13 = wk[117 + r]
+        m14 = wk[126 + r]
+        o = N_WK_ROW + 9 * r
+        wk[o] = m0 + T * m3
+        wk[o + 1] = m1 + T * m4
+        wk[o + 2] = m2 + T * m5
+        wk[o + 3] = m3 + (m6 * A00 - m9 * B00) + (m7 * A01 - m10 * B01) + (m8 * A02 - m11 * B02)
+        wk[o + 4] = m4 + (m6 * A10 - m9 * B10) + (m7 * A11 - m10 * B11) + (m8 * A12 - m11 * B12)
+        wk[o + 5] = m5 + (m6 * A20 - m9 * B20) + (m7 * A21 - m10 * B21) + (m8 * A22 - m11 * B22)
+        wk[o + 6] = m6 * C00 + m7 * C01 + m8 * C02 - T * m12
+        wk[o + 7] = m6 * C10 + m7 * C11 + m8 * C12 - T * m13
+        wk[o + 8] = m6 * C20 + m7 * C21 + m8 * C22 - T * m14
+    for r in range(9):
+        o = N_WK_ROW + 9 * r
+        for c in range(r, 9):
+            v = wk[o + c]
+            P[r, c] = v
+            P[c, r] = v
     # F_i Q_i F_i^T, eq. (271): noise on dv, dtheta, da_b, dw_b
     qa = ep[E_NA] * ep[E_NA] * T
     qg = ep[E_NG] * ep[E_NG] * T
@@ -294,35 +326,40 @@ def eskf_predict(w_m, f_m, T, ep, es, P, wk):  # pragma: no cover - compiled
         P[12 + j, 12 + j] += qbg
 
 
-@njit(cache=True, nogil=True)
-def scalar_update(h, innov, r, gate, P, dx, Ph):  # pragma: no cover - compiled
+@njit(cache=True, nogil=True, _nrt=False)
+def scalar_update(h, lo, hi, innov, r, gate, P, dx, Ph):  # pragma: no cover - compiled
     """One scalar measurement: ``dx += K (innov - h dx)``, ``P -= K h P``; Sola (2017) eqs. (274)-(276).
 
-    ``innov`` is ``y - h(x_nom)``. Returns False when the innovation fails the gate (no
-    change). ``P - Ph Ph^T / s`` is written symmetric by construction.
+    ``h`` is zero outside ``lo:hi`` (the measurement Jacobians are sparse). ``innov`` is
+    ``y - h(x_nom)``. Returns False when the innovation fails the gate (no change).
+    ``P - Ph Ph^T / s`` is computed on the upper triangle and mirrored (exactly symmetric).
     """
     n = N_ERR
     s = r
     e = innov
+    for b in range(lo, hi):
+        e -= h[b] * dx[b]
     for a in range(n):
         acc = 0.0
-        for b in range(n):
+        for b in range(lo, hi):
             acc += P[a, b] * h[b]
         Ph[a] = acc
-        s += h[a] * acc
-        e -= h[a] * dx[a]
+    for a in range(lo, hi):
+        s += h[a] * Ph[a]
     if gate > 0.0 and e * e > gate * s:
         return False
     for a in range(n):
         dx[a] += Ph[a] * e / s
     for a in range(n):
         fa = Ph[a] / s
-        for b in range(n):
-            P[a, b] -= fa * Ph[b]
+        for b in range(a, n):
+            v = P[a, b] - fa * Ph[b]
+            P[a, b] = v
+            P[b, a] = v
     return True
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def inject(dx, es, P):  # pragma: no cover - compiled
     """Inject the error estimate into the nominal state and reset it; Sola (2017) Secs. 6.2-6.3."""
     for j in range(3):
@@ -330,57 +367,49 @@ def inject(dx, es, P):  # pragma: no cover - compiled
         es[S_V + j] += dx[3 + j]
         es[S_BA + j] += dx[9 + j]
         es[S_BG + j] += dx[12 + j]
-    dq = np.empty(4)
-    _quat_exp(dx[6], dx[7], dx[8], dq)
-    qn = np.empty(4)
-    _quat_mul(es[S_Q : S_Q + 4], dq, qn)
-    nq = math.sqrt(qn[0] * qn[0] + qn[1] * qn[1] + qn[2] * qn[2] + qn[3] * qn[3])
-    for j in range(4):
-        es[S_Q + j] = qn[j] / nq
-    # reset Jacobian G: identity but G_theta = I - [dtheta / 2]x (first order)
+    d0, d1, d2, d3 = _qexp(dx[6], dx[7], dx[8])
+    n0, n1, n2, n3 = _qmul(es[S_Q], es[S_Q + 1], es[S_Q + 2], es[S_Q + 3], d0, d1, d2, d3)
+    nq = math.sqrt(n0 * n0 + n1 * n1 + n2 * n2 + n3 * n3)
+    es[S_Q] = n0 / nq
+    es[S_Q + 1] = n1 / nq
+    es[S_Q + 2] = n2 / nq
+    es[S_Q + 3] = n3 / nq
+    # reset Jacobian G: identity but G_theta = I - [dtheta / 2]x (first order), eq. (287):
+    # P <- G P G^T, i.e. rows 6..8 then columns 6..8 multiplied by G_theta
     g0 = 0.5 * dx[6]
     g1 = 0.5 * dx[7]
     g2 = 0.5 * dx[8]
-    G = np.empty((3, 3))
-    G[0, 0] = 1.0
-    G[1, 1] = 1.0
-    G[2, 2] = 1.0
-    G[0, 1] = g2
-    G[0, 2] = -g1
-    G[1, 0] = -g2
-    G[1, 2] = g0
-    G[2, 0] = g1
-    G[2, 1] = -g0
     n = N_ERR
-    tmp = np.empty((3, n))
-    for r in range(3):
-        for c in range(n):
-            tmp[r, c] = G[r, 0] * P[6, c] + G[r, 1] * P[7, c] + G[r, 2] * P[8, c]
-    for r in range(3):
-        for c in range(n):
-            P[6 + r, c] = tmp[r, c]
+    for c in range(n):
+        p6 = P[6, c]
+        p7 = P[7, c]
+        p8 = P[8, c]
+        P[6, c] = p6 + g2 * p7 - g1 * p8
+        P[7, c] = -g2 * p6 + p7 + g0 * p8
+        P[8, c] = g1 * p6 - g0 * p7 + p8
     for r in range(n):
         a0 = P[r, 6]
         a1 = P[r, 7]
         a2 = P[r, 8]
-        for c in range(3):
-            P[r, 6 + c] = a0 * G[c, 0] + a1 * G[c, 1] + a2 * G[c, 2]
+        P[r, 6] = a0 + a1 * g2 - a2 * g1
+        P[r, 7] = -a0 * g2 + a1 + a2 * g0
+        P[r, 8] = a0 * g1 - a1 * g0 + a2
     for j in range(n):
         dx[j] = 0.0
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, inline="always", _nrt=False)
 def _hist_row(hist, step):  # pragma: no cover - compiled
     return hist[int(step) % hist.shape[0]]
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, inline="always", _nrt=False)
 def _fresh(i, bus, o, so, hist):  # pragma: no cover - compiled
     """A measurement arrived (``bus[o]``) whose sample step ``bus[so]`` is still in the history."""
     return bus[o] != 0.0 and i - bus[so] < hist.shape[0]
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def _commit(i, dx, es, P, hist, bus):  # pragma: no cover - compiled
     """Inject ``dx``; carry the same correction into the history rows still needed.
 
@@ -390,24 +419,24 @@ def _commit(i, dx, es, P, hist, bus):  # pragma: no cover - compiled
     """
     lo = max(int(bus[sk.B_OLDEST]), i - hist.shape[0] + 1, 0)
     if lo < i:
-        dq = np.empty(4)
-        _quat_exp(dx[6], dx[7], dx[8], dq)
-        qn = np.empty(4)
+        d0, d1, d2, d3 = _qexp(dx[6], dx[7], dx[8])
         for s in range(lo, i):
             row = _hist_row(hist, s)
             for j in range(3):
                 row[j] += dx[j]
                 row[3 + j] += dx[3 + j]
-            _quat_mul(row[6:10], dq, qn)
-            for j in range(4):
-                row[6 + j] = qn[j]
+            n0, n1, n2, n3 = _qmul(row[6], row[7], row[8], row[9], d0, d1, d2, d3)
+            row[6] = n0
+            row[7] = n1
+            row[8] = n2
+            row[9] = n3
     inject(dx, es, P)
     row = _hist_row(hist, i)
     for j in range(N_HV):
         row[j] = es[j]
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def eskf_step(i, bus, ep, es, P, hist, wk):  # pragma: no cover - compiled
     """The estimator stage at grid step ``i``: predict, update, keep the nominal state.
 
@@ -429,27 +458,31 @@ def eskf_step(i, bus, ep, es, P, hist, wk):  # pragma: no cover - compiled
         or bus[sk.B_GNSS] != 0.0
     )
     if arrived and ep[E_FROZEN] == 0.0:
-        _updates(i, bus, ep, es, P, hist)
+        _updates(i, bus, ep, es, P, hist, wk)
 
 
-@njit(cache=True, nogil=True)
-def _updates(i, bus, ep, es, P, hist):  # pragma: no cover - compiled
+@njit(cache=True, nogil=True, _nrt=False)
+def _updates(i, bus, ep, es, P, hist, wk):  # pragma: no cover - compiled
+    """The aiding updates of step ``i``; ``wk`` is scratch (the prediction's, free by now)."""
     n = N_ERR
-    h = np.zeros(n)
-    dx = np.zeros(n)
-    Ph = np.empty(n)
+    h = wk[0:n]
+    dx = wk[n : 2 * n]
+    Ph = wk[2 * n : 3 * n]
+    R = wk[45:54].reshape((3, 3))
+    for j in range(n):
+        h[j] = 0.0
+        dx[j] = 0.0
     gate = ep[E_GATE]
-    R = np.empty((3, 3))
     sk._rot(es[S_Q : S_Q + 4], R)
     # DVL beams
     if ep[E_USE] != 0.0 and _fresh(i, bus, sk.B_DVL, sk.B_DVL + 2, hist):
         hs = _hist_row(hist, bus[sk.B_DVL + 2])
-        Rs = np.empty((3, 3))
+        Rs = wk[54:63].reshape((3, 3))
         sk._rot(hs[6:10], Rs)
-        b = np.empty((4, 3))
+        b = wk[63:75].reshape((4, 3))
         sk.beam_directions(ep[E_ALPHA], ep[E_AZ0], b)
-        vb = np.empty(3)  # R^T v of the present nominal (for H)
-        vs = np.empty(3)  # ... of the sample step (for h(x))
+        vb = wk[75:78]  # R^T v of the present nominal (for H)
+        vs = wk[78:81]  # ... of the sample step (for h(x))
         for r in range(3):
             vb[r] = R[0, r] * es[S_V] + R[1, r] * es[S_V + 1] + R[2, r] * es[S_V + 2]
             vs[r] = Rs[0, r] * hs[3] + Rs[1, r] * hs[4] + Rs[2, r] * hs[5]
@@ -466,7 +499,7 @@ def _updates(i, bus, ep, es, P, hist):  # pragma: no cover - compiled
             h[7] = b[k, 2] * vb[0] - b[k, 0] * vb[2]
             h[8] = b[k, 0] * vb[1] - b[k, 1] * vb[0]
             pred = b[k, 0] * vs[0] + b[k, 1] * vs[1] + b[k, 2] * vs[2]
-            if scalar_update(h, bus[sk.B_DVL + 4 + k] - pred, sig * sig, gate, P, dx, Ph):
+            if scalar_update(h, 3, 9, bus[sk.B_DVL + 4 + k] - pred, sig * sig, gate, P, dx, Ph):
                 es[S_NUPD] += 1.0
             else:
                 es[S_NREJ] += 1.0
@@ -478,7 +511,7 @@ def _updates(i, bus, ep, es, P, hist):  # pragma: no cover - compiled
         for j in range(n):
             h[j] = 0.0
         h[2] = 1.0
-        if scalar_update(h, bus[sk.B_DEP + 2] - (hs[2] - ep[E_SURF]), ep[E_ZSIG] ** 2, gate, P, dx, Ph):
+        if scalar_update(h, 2, 3, bus[sk.B_DEP + 2] - (hs[2] - ep[E_SURF]), ep[E_ZSIG] ** 2, gate, P, dx, Ph):
             es[S_NUPD] += 1.0
         else:
             es[S_NREJ] += 1.0
@@ -493,7 +526,7 @@ def _updates(i, bus, ep, es, P, hist):  # pragma: no cover - compiled
         h[7] = -(R[0, 0] * R[1, 2] - R[1, 0] * R[0, 2]) / d
         h[8] = (R[0, 0] * R[1, 1] - R[1, 0] * R[0, 1]) / d
         innov = sk.wrap_angle(bus[sk.B_CMP + 2] - sk.heading(hs[6:10]))
-        if scalar_update(h, innov, ep[E_CSIG] ** 2, gate, P, dx, Ph):
+        if scalar_update(h, 7, 9, innov, ep[E_CSIG] ** 2, gate, P, dx, Ph):
             es[S_NUPD] += 1.0
         else:
             es[S_NREJ] += 1.0
@@ -511,7 +544,7 @@ def _updates(i, bus, ep, es, P, hist):  # pragma: no cover - compiled
             for m in range(n):
                 h[m] = 0.0
             h[j] = 1.0
-            if scalar_update(h, bus[sk.B_USBL + 2 + j] - hs[j], var, gate, P, dx, Ph):
+            if scalar_update(h, j, j + 1, bus[sk.B_USBL + 2 + j] - hs[j], var, gate, P, dx, Ph):
                 es[S_NUPD] += 1.0
             else:
                 es[S_NREJ] += 1.0
@@ -523,14 +556,14 @@ def _updates(i, bus, ep, es, P, hist):  # pragma: no cover - compiled
             for m in range(n):
                 h[m] = 0.0
             h[j] = 1.0
-            if scalar_update(h, bus[sk.B_GNSS + 2 + j] - hs[j], ep[E_GSIG] ** 2, gate, P, dx, Ph):
+            if scalar_update(h, j, j + 1, bus[sk.B_GNSS + 2 + j] - hs[j], ep[E_GSIG] ** 2, gate, P, dx, Ph):
                 es[S_NUPD] += 1.0
             else:
                 es[S_NREJ] += 1.0
         _commit(i, dx, es, P, hist, bus)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def eskf_output(es, xhat):  # pragma: no cover - compiled
     """The estimate as a plant state ``[p, q, R^T v, w_m - w_b]`` (13) for the controller."""
     e0, e1, e2, e3 = es[S_Q], es[S_Q + 1], es[S_Q + 2], es[S_Q + 3]

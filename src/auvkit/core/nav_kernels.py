@@ -48,7 +48,7 @@ ND_HIST = ND_WK + ek.N_WK  # nominal history, ek.N_HIST x ek.N_HV row-major
 N_ND = ND_HIST + ek.N_HIST * ek.N_HV
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def nav_init(x0, key, sp, ep, nd):  # pragma: no cover - compiled
     """Start the sensors and the filter at the true initial state ``x0`` (13)."""
     for j in range(nd.shape[0]):
@@ -62,7 +62,7 @@ def nav_init(x0, key, sp, ep, nd):  # pragma: no cover - compiled
         nd[ND_XPREV + j] = x0[j]
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def nav_step(i, x_now, vc, key, sp, ep, nd):  # pragma: no cover - compiled
     """Grid step ``i`` (>= 1): sensors, then the filter; ``nd[ND_XHAT:ND_XHAT + 13]`` the estimate.
 
@@ -79,7 +79,7 @@ def nav_step(i, x_now, vc, key, sp, ep, nd):  # pragma: no cover - compiled
         nd[ND_XPREV + j] = x_now[j]
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def nav_sample(step, z, vc, key, sp, nd, zm, estimate):  # pragma: no cover - compiled
     """The navigation stage of the pipeline at grid point ``step`` (kinds NAV / NAV_TRUTH).
 
@@ -111,7 +111,7 @@ def nav_error(x_true, nd, e):  # pragma: no cover - compiled
     ek.eskf_error(x_true, b, nd[ND_ES:ND_XHAT], e)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def nav_log(nd, out):  # pragma: no cover - compiled
     """One logged row: what the sensors delivered at this step (NaN otherwise), estimate, std."""
     nan = np.nan

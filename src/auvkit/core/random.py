@@ -32,7 +32,7 @@ STREAM_NAV = 2  # the navigation sensors (:mod:`auvkit.core.sensor_models`), cou
 STREAM_NAV_INIT = 3  # their per-run errors and the filter's initial error (step 0, draw i)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def _splitmix(x):  # pragma: no cover - compiled
     """The splitmix64 finaliser (Steele, Lea & Flood 2014): a bijective 64-bit hash."""
     z = x + _GOLDEN
@@ -41,29 +41,47 @@ def _splitmix(x):  # pragma: no cover - compiled
     return z ^ (z >> _S31)
 
 
-@njit(cache=True, nogil=True)
-def uniform(key, counter):  # pragma: no cover - compiled
-    """A uniform number in (0, 1) from (key, counter); both uint64."""
-    h = _splitmix(_splitmix(key) ^ counter)
+@njit(cache=True, nogil=True, inline="always", _nrt=False)
+def key_hash(key):  # pragma: no cover - compiled
+    """The hashed key that :func:`uniform_h` and :func:`normal_pair_h` take (hash it once per step)."""
+    return _splitmix(key)
+
+
+@njit(cache=True, nogil=True, inline="always", _nrt=False)
+def uniform_h(hk, counter):  # pragma: no cover - compiled
+    """:func:`uniform` from the hashed key ``hk = key_hash(key)``: the same number."""
+    h = _splitmix(hk ^ counter)
     return (float(h >> _S11) + 0.5) * _TWO53
 
 
-@njit(cache=True, nogil=True, inline="always")
-def normal_pair(key, counter):  # pragma: no cover - compiled
-    """Two independent standard normal numbers from counters ``counter`` and ``counter + 1`` (Box-Muller)."""
-    u1 = uniform(key, counter)
-    u2 = uniform(key, counter + np.uint64(1))
+@njit(cache=True, nogil=True, _nrt=False)
+def uniform(key, counter):  # pragma: no cover - compiled
+    """A uniform number in (0, 1) from (key, counter); both uint64."""
+    return uniform_h(_splitmix(key), counter)
+
+
+@njit(cache=True, nogil=True, inline="always", _nrt=False)
+def normal_pair_h(hk, counter):  # pragma: no cover - compiled
+    """:func:`normal_pair` from the hashed key ``hk = key_hash(key)``: the same numbers."""
+    u1 = uniform_h(hk, counter)
+    u2 = uniform_h(hk, counter + np.uint64(1))
     r = math.sqrt(-2.0 * math.log(u1))
     return r * math.cos(2.0 * math.pi * u2), r * math.sin(2.0 * math.pi * u2)
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, inline="always", _nrt=False)
+def normal_pair(key, counter):  # pragma: no cover - compiled
+    """Two independent standard normal numbers from counters ``counter`` and ``counter + 1`` (Box-Muller)."""
+    return normal_pair_h(_splitmix(key), counter)
+
+
+@njit(cache=True, nogil=True, inline="always", _nrt=False)
 def stream_counter(stream, step, i):  # pragma: no cover - compiled
     """Counter of draw ``i`` (< 2^24) at step ``step`` (< 2^32) of stream ``stream`` (1..255)."""
     return (np.uint64(stream) << _S56) | (np.uint64(step) << np.uint64(24)) | np.uint64(i)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def noise_sample(key, step, out):  # pragma: no cover - compiled
     """Twelve standard normal numbers of step ``step`` of the stream ``key`` (Box-Muller).
 

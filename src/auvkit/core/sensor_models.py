@@ -46,7 +46,15 @@ import math
 import numpy as np
 from numba import njit
 
-from auvkit.core.random import STREAM_NAV, STREAM_NAV_INIT, normal_pair, stream_counter, uniform
+from auvkit.core.random import (
+    STREAM_NAV,
+    STREAM_NAV_INIT,
+    key_hash,
+    normal_pair,
+    normal_pair_h,
+    stream_counter,
+    uniform_h,
+)
 
 # ---- sensor parameter vector sp -------------------------------------------------------------
 # IMU
@@ -169,19 +177,19 @@ N_SLOTS = 64
 
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, inline="always", _nrt=False)
 def _ctr(step, slot):  # pragma: no cover - compiled
     """Counter of slot ``slot`` at step ``step``: two uniforms per slot (a normal pair)."""
     return stream_counter(STREAM_NAV, step, 2 * slot)
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, inline="always", _nrt=False)
 def _init_normal(key, i):  # pragma: no cover - compiled
     """Standard normal number ``i`` of the run's initial draws."""
     return normal_pair(key, stream_counter(STREAM_NAV_INIT, 0, 2 * i))[0]
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def _rot(q, R):  # pragma: no cover - compiled
     """R_b^n of the (normalised) quaternion q; Fossen (2021) eq. (2.72)."""
     e0, e1, e2, e3 = q[0], q[1], q[2], q[3]
@@ -197,7 +205,7 @@ def _rot(q, R):  # pragma: no cover - compiled
     R[2, 2] = 1.0 - c * (e1 * e1 + e2 * e2)
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, inline="always", _nrt=False)
 def specific_force(x, g):  # pragma: no cover - compiled
     """``w x v - R^T g_n`` of state ``x`` (a tuple of 3): the specific force less ``v'``.
 
@@ -213,7 +221,7 @@ def specific_force(x, g):  # pragma: no cover - compiled
     return (q * w - r * v - r20 * g, r * u - p * w - r21 * g, p * v - q * u - r22 * g)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def heading(q):  # pragma: no cover - compiled
     """Yaw psi (rad) of the unit quaternion q (ZYX), atan2(R10, R00); Fossen (2021) eq. (2.98)."""
     r10 = 2.0 * (q[1] * q[2] + q[3] * q[0])
@@ -221,13 +229,13 @@ def heading(q):  # pragma: no cover - compiled
     return math.atan2(r10, r00)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def wrap_angle(a):  # pragma: no cover - compiled
     """a wrapped to (-pi, pi]."""
     return a - 2.0 * math.pi * math.floor((a + math.pi) / (2.0 * math.pi))
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def beam_directions(alpha, az0, out):  # pragma: no cover - compiled
     """Unit beam vectors (4 x 3, body frame) of a Janus DVL: tilt ``alpha``, azimuths az0 + k pi/2."""
     sa = math.sin(alpha)
@@ -239,7 +247,7 @@ def beam_directions(alpha, az0, out):  # pragma: no cover - compiled
         out[k, 2] = ca
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def sensors_init(x0, key, sp, ss, bus):  # pragma: no cover - compiled
     """Draw the per-run sensor errors (turn-on biases, scale factor) and clear the buffers."""
     for j in range(N_SS):
@@ -262,7 +270,7 @@ def sensors_init(x0, key, sp, ss, bus):  # pragma: no cover - compiled
         ss[SS_LASTF + j] = f[j] + ss[SS_AON + j] + ss[SS_AGM + j]
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def true_imu_bias(ss, out):  # pragma: no cover - compiled
     """The true accelerometer (out[0:3], m/s^2) and gyro (out[3:6], rad/s) biases."""
     for j in range(3):
@@ -270,18 +278,18 @@ def true_imu_bias(ss, out):  # pragma: no cover - compiled
         out[3 + j] = ss[SS_GON + j] + ss[SS_GGM + j]
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, inline="always", _nrt=False)
 def _due(i, sp, on, per):  # pragma: no cover - compiled
     return sp[on] != 0.0 and i % int(sp[per]) == 0
 
 
-@njit(cache=True, nogil=True, inline="always")
-def _dropped(key, i, slot, p):  # pragma: no cover - compiled
-    return p > 0.0 and uniform(key, _ctr(i, slot)) < p
+@njit(cache=True, nogil=True, inline="always", _nrt=False)
+def _dropped(hk, i, slot, p):  # pragma: no cover - compiled
+    return p > 0.0 and uniform_h(hk, _ctr(i, slot)) < p
 
 
-@njit(cache=True, nogil=True)
-def _imu(i, x_prev, x_now, key, sp, ss, bus):  # pragma: no cover - compiled
+@njit(cache=True, nogil=True, _nrt=False)
+def _imu(i, x_prev, x_now, hk, sp, ss, bus):  # pragma: no cover - compiled
     dt = sp[S_DT]
     g = sp[I_G]
     fa = specific_force(x_prev, g)
@@ -301,12 +309,12 @@ def _imu(i, x_prev, x_now, key, sp, ss, bus):  # pragma: no cover - compiled
     pa = math.exp(-T / sp[I_ATAU]) if sp[I_ATAU] > 0.0 else 1.0
     qg = sp[I_GBI] * math.sqrt(1.0 - pg * pg)
     qa = sp[I_ABI] * math.sqrt(1.0 - pa * pa)
-    dropped = _dropped(key, i, R_IMU_DROP, sp[I_DROP])
+    dropped = _dropped(hk, i, R_IMU_DROP, sp[I_DROP])
     sg = sp[I_GARW] / math.sqrt(T)
     sa = sp[I_AVRW] / math.sqrt(T)
     for j in range(3):
-        ng, na = normal_pair(key, _ctr(i, R_GYRO + j))
-        bg, ba = normal_pair(key, _ctr(i, R_GGM + j))
+        ng, na = normal_pair_h(hk, _ctr(i, R_GYRO + j))
+        bg, ba = normal_pair_h(hk, _ctr(i, R_GGM + j))
         ss[SS_GGM + j] = pg * ss[SS_GGM + j] + qg * bg
         ss[SS_AGM + j] = pa * ss[SS_AGM + j] + qa * ba
         w = ss[SS_ACCW + j] / n + ss[SS_GON + j] + ss[SS_GGM + j] + sg * ng
@@ -324,16 +332,26 @@ def _imu(i, x_prev, x_now, key, sp, ss, bus):  # pragma: no cover - compiled
     bus[B_IMU + 1] = 0.0 if dropped else 1.0
 
 
-@njit(cache=True, nogil=True)
-def _dvl(i, x, vc, key, sp, ss):  # pragma: no cover - compiled
+@njit(cache=True, nogil=True, _nrt=False)
+def _dvl(i, x, vc, hk, sp, ss):  # pragma: no cover - compiled
     """Sample the DVL at step i into its pending slot (if a ping is due and it gets data)."""
     o = SS_PD
     if ss[o] != 0.0:
         return  # still busy with the last ping
-    if _dropped(key, i, R_DVL_DROP, sp[D_DROP]):
+    if _dropped(hk, i, R_DVL_DROP, sp[D_DROP]):
         return
-    R = np.empty((3, 3))
-    _rot(x[3:7], R)
+    # R = R_b^n(q), Fossen (2021) eq. (2.72), as scalars (no allocation)
+    e0, e1, e2, e3 = x[3], x[4], x[5], x[6]
+    cq = 2.0 / (e0 * e0 + e1 * e1 + e2 * e2 + e3 * e3)
+    r00 = 1.0 - cq * (e2 * e2 + e3 * e3)
+    r01 = cq * (e1 * e2 - e3 * e0)
+    r02 = cq * (e1 * e3 + e2 * e0)
+    r10 = cq * (e1 * e2 + e3 * e0)
+    r11 = 1.0 - cq * (e1 * e1 + e3 * e3)
+    r12 = cq * (e2 * e3 - e1 * e0)
+    r20 = cq * (e1 * e3 - e2 * e0)
+    r21 = cq * (e2 * e3 + e1 * e0)
+    r22 = 1.0 - cq * (e1 * e1 + e2 * e2)
     alt = sp[D_FLOOR] - x[2]
     alpha = sp[D_ALPHA]
     sa = math.sin(alpha)
@@ -343,7 +361,7 @@ def _dvl(i, x, vc, key, sp, ss):  # pragma: no cover - compiled
         az = sp[D_AZ0] + 0.5 * math.pi * k
         b0 = sa * math.cos(az)
         b1 = sa * math.sin(az)
-        dz = R[2, 0] * b0 + R[2, 1] * b1 + R[2, 2] * ca
+        dz = r20 * b0 + r21 * b1 + r22 * ca
         ok = False
         if dz > 1e-6 and alt > 0.0:
             slant = alt / dz
@@ -364,9 +382,9 @@ def _dvl(i, x, vc, key, sp, ss):  # pragma: no cover - compiled
         # water track: velocity relative to the water mass, v_b - R^T v_c (every beam)
         mode = 2.0
         sig = sp[D_WSIG]
-        v0 -= R[0, 0] * vc[0] + R[1, 0] * vc[1] + R[2, 0] * vc[2]
-        v1 -= R[0, 1] * vc[0] + R[1, 1] * vc[1] + R[2, 1] * vc[2]
-        v2 -= R[0, 2] * vc[0] + R[1, 2] * vc[1] + R[2, 2] * vc[2]
+        v0 -= r00 * vc[0] + r10 * vc[1] + r20 * vc[2]
+        v1 -= r01 * vc[0] + r11 * vc[1] + r21 * vc[2]
+        v2 -= r02 * vc[0] + r12 * vc[1] + r22 * vc[2]
         for k in range(4):
             ss[o + 9 + k] = 1.0
     sf = 1.0 + ss[SS_SF]
@@ -376,7 +394,7 @@ def _dvl(i, x, vc, key, sp, ss):  # pragma: no cover - compiled
     ss[o + 3] = mode
     ss[o + 4] = alt
     for k in range(0, 4, 2):
-        n0, n1 = normal_pair(key, _ctr(i, R_DVL + k))
+        n0, n1 = normal_pair_h(hk, _ctr(i, R_DVL + k))
         for m in range(2):
             kk = k + m
             az = sp[D_AZ0] + 0.5 * math.pi * kk
@@ -385,31 +403,51 @@ def _dvl(i, x, vc, key, sp, ss):  # pragma: no cover - compiled
             ss[o + 5 + kk] = bv + noise if ss[o + 9 + kk] != 0.0 else 0.0
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def dvl_solution(alpha, az0, beams, valid, out):  # pragma: no cover - compiled
-    """Least-squares body velocity (3) from the valid beam velocities; NaN with fewer than 3."""
-    b = np.empty((4, 3))
-    beam_directions(alpha, az0, b)
-    A = np.zeros((3, 3))
-    y = np.zeros(3)
+    """Least-squares body velocity (3) from the valid beam velocities; NaN with fewer than 3.
+
+    The normal equations ``(sum b_k b_k^T) v = sum b_k y_k`` (3 x 3, positive definite for
+    three or more beams of a Janus DVL) solved by the adjugate (no allocation, no LAPACK call).
+    """
+    sa = math.sin(alpha)
+    ca = math.cos(alpha)
+    a00 = a01 = a02 = a11 = a12 = a22 = 0.0
+    y0 = y1 = y2 = 0.0
     n = 0
     for k in range(4):
         if valid[k] != 0.0:
             n += 1
-            for r in range(3):
-                y[r] += b[k, r] * beams[k]
-                for c in range(3):
-                    A[r, c] += b[k, r] * b[k, c]
+            az = az0 + 0.5 * math.pi * k
+            b0 = sa * math.cos(az)
+            b1 = sa * math.sin(az)
+            b2 = ca
+            y0 += b0 * beams[k]
+            y1 += b1 * beams[k]
+            y2 += b2 * beams[k]
+            a00 += b0 * b0
+            a01 += b0 * b1
+            a02 += b0 * b2
+            a11 += b1 * b1
+            a12 += b1 * b2
+            a22 += b2 * b2
     if n < 3:
         for r in range(3):
             out[r] = np.nan
         return
-    sol = np.linalg.solve(A, y)
-    for r in range(3):
-        out[r] = sol[r]
+    c00 = a11 * a22 - a12 * a12
+    c01 = a02 * a12 - a01 * a22
+    c02 = a01 * a12 - a02 * a11
+    c11 = a00 * a22 - a02 * a02
+    c12 = a01 * a02 - a00 * a12
+    c22 = a00 * a11 - a01 * a01
+    det = a00 * c00 + a01 * c01 + a02 * c02
+    out[0] = (c00 * y0 + c01 * y1 + c02 * y2) / det
+    out[1] = (c01 * y0 + c11 * y1 + c12 * y2) / det
+    out[2] = (c02 * y0 + c12 * y1 + c22 * y2) / det
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def _deliver(i, ss, o, n_values, bus, bo):  # pragma: no cover - compiled
     """Copy a due pending measurement (flag, due, sample, values) onto the bus: new, sample, values."""
     if ss[o] == 0.0 or ss[o + 1] > i:
@@ -422,7 +460,93 @@ def _deliver(i, ss, o, n_values, bus, bo):  # pragma: no cover - compiled
     return True
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
+def _deliver_dvl(sp, ss, bus):  # pragma: no cover - compiled
+    """Put the pending DVL ping onto the bus, with its least-squares velocity."""
+    o = SS_PD
+    bus[B_DVL] = 1.0
+    bus[B_DVL + 1] = ss[o + 3]
+    bus[B_DVL + 2] = ss[o + 2]
+    bus[B_DVL + 3] = ss[o + 4]
+    for k in range(8):
+        bus[B_DVL + 4 + k] = ss[o + 5 + k]
+    dvl_solution(sp[D_ALPHA], sp[D_AZ0], ss[o + 5 : o + 9], ss[o + 9 : o + 13], bus[B_DVL + 12 : B_DVL + 15])
+    ss[o] = 0.0
+
+
+@njit(cache=True, nogil=True, _nrt=False)
+def _depth(i, x, hk, sp, ss):  # pragma: no cover - compiled
+    """Sample the depth sensor at step i into its pending slot."""
+    z = x[2] - sp[S_SURF] + ss[SS_ZB] + sp[Z_SIG] * normal_pair_h(hk, _ctr(i, R_DEP))[0]
+    ss[SS_PZ] = 1.0
+    ss[SS_PZ + 1] = i + sp[Z_LAT]
+    ss[SS_PZ + 2] = i
+    ss[SS_PZ + 3] = min(max(z, 0.0), sp[Z_FS])
+
+
+@njit(cache=True, nogil=True, _nrt=False)
+def _compass(i, x, hk, sp, ss):  # pragma: no cover - compiled
+    """Sample the compass at step i into its pending slot."""
+    ss[SS_PC] = 1.0
+    ss[SS_PC + 1] = i + sp[C_LAT]
+    ss[SS_PC + 2] = i
+    n_c = normal_pair_h(hk, _ctr(i, R_CMP))[0]
+    ss[SS_PC + 3] = wrap_angle(heading(x[3:7]) + ss[SS_CB] + sp[C_SIG] * n_c)
+
+
+@njit(cache=True, nogil=True, _nrt=False)
+def _usbl(i, x, hk, sp, ss):  # pragma: no cover - compiled
+    """Sample a USBL fix at step i into its pending slot (none beyond the maximum range)."""
+    dx = x[0] - sp[U_TX]
+    dy = x[1] - sp[U_TX + 1]
+    dz = x[2] - sp[U_TX + 2]
+    r = math.sqrt(dx * dx + dy * dy + dz * dz)
+    if r <= sp[U_RMAX]:
+        s = math.sqrt(sp[U_SIG0] * sp[U_SIG0] + (sp[U_REL] * r) ** 2)
+        ss[SS_PU] = 1.0
+        ss[SS_PU + 1] = i + sp[U_LAT] + round(2.0 * r / sp[U_C] / sp[S_DT])
+        ss[SS_PU + 2] = i
+        for j in range(3):
+            ss[SS_PU + 3 + j] = x[j] + s * normal_pair_h(hk, _ctr(i, R_USBL + j))[0]
+
+
+@njit(cache=True, nogil=True, _nrt=False)
+def _gnss(i, x, hk, sp, ss, bus):  # pragma: no cover - compiled
+    """GNSS: a fix only with the antenna above water, after the acquisition time."""
+    if x[2] - sp[S_SURF] <= sp[G_DMAX]:
+        ss[SS_SURF] += 1.0
+    else:
+        ss[SS_SURF] = 0.0
+    if (
+        i % int(sp[G_PER]) == 0
+        and ss[SS_SURF] >= sp[G_ACQ]
+        and ss[SS_PG] == 0.0
+        and not _dropped(hk, i, R_GNSS_DROP, sp[G_DROP])
+    ):
+        ss[SS_PG] = 1.0
+        ss[SS_PG + 1] = i + sp[G_LAT]
+        ss[SS_PG + 2] = i
+        for j in range(2):
+            ss[SS_PG + 3 + j] = x[j] + sp[G_SIG] * normal_pair_h(hk, _ctr(i, R_GNSS + j))[0]
+    _deliver(i, ss, SS_PG, 2, bus, B_GNSS)
+
+
+@njit(cache=True, nogil=True, _nrt=False)
+def _oldest(i, ss, bus):  # pragma: no cover - compiled
+    """The oldest sample step still needed: in flight, or delivered now (read after others' updates)."""
+    oldest = float(i)
+    for o in (SS_PD, SS_PZ, SS_PC, SS_PU, SS_PG):
+        if ss[o] != 0.0 and ss[o + 2] < oldest:
+            oldest = ss[o + 2]
+    if bus[B_DVL] != 0.0:
+        oldest = min(oldest, bus[B_DVL + 2])
+    for o in (B_DEP, B_CMP, B_USBL, B_GNSS):
+        if bus[o] != 0.0:
+            oldest = min(oldest, bus[o + 1])
+    return oldest
+
+
+@njit(cache=True, nogil=True, _nrt=False)
 def sensors_step(i, x_prev, x_now, vc, key, sp, ss, bus):  # pragma: no cover - compiled
     """Sample the sensors at grid step ``i`` (>= 1) and put what arrives now onto ``bus``.
 
@@ -441,81 +565,24 @@ def sensors_step(i, x_prev, x_now, vc, key, sp, ss, bus):  # pragma: no cover - 
     """
     for j in range(N_BUS):
         bus[j] = 0.0
+    hk = key_hash(key)
     if sp[I_ON] != 0.0:
-        _imu(i, x_prev, x_now, key, sp, ss, bus)
-    x = x_now
-    # DVL
+        _imu(i, x_prev, x_now, hk, sp, ss, bus)
+    # each sensor's sampling is its own function: this one, run every step, stays small (a
+    # compiled function's entry initialises every local of its body, taken branch or not)
     if _due(i, sp, D_ON, D_PER):
-        _dvl(i, x, vc, key, sp, ss)
+        _dvl(i, x_now, vc, hk, sp, ss)
     if ss[SS_PD] != 0.0 and ss[SS_PD + 1] <= i:
-        o = SS_PD
-        bus[B_DVL] = 1.0
-        bus[B_DVL + 1] = ss[o + 3]
-        bus[B_DVL + 2] = ss[o + 2]
-        bus[B_DVL + 3] = ss[o + 4]
-        for k in range(8):
-            bus[B_DVL + 4 + k] = ss[o + 5 + k]
-        vel = np.empty(3)
-        dvl_solution(sp[D_ALPHA], sp[D_AZ0], ss[o + 5 : o + 9], ss[o + 9 : o + 13], vel)
-        for r in range(3):
-            bus[B_DVL + 12 + r] = vel[r]
-        ss[o] = 0.0
-    # depth
-    if _due(i, sp, Z_ON, Z_PER) and ss[SS_PZ] == 0.0 and not _dropped(key, i, R_DEP_DROP, sp[Z_DROP]):
-        z = x[2] - sp[S_SURF] + ss[SS_ZB] + sp[Z_SIG] * normal_pair(key, _ctr(i, R_DEP))[0]
-        ss[SS_PZ] = 1.0
-        ss[SS_PZ + 1] = i + sp[Z_LAT]
-        ss[SS_PZ + 2] = i
-        ss[SS_PZ + 3] = min(max(z, 0.0), sp[Z_FS])
+        _deliver_dvl(sp, ss, bus)
+    if _due(i, sp, Z_ON, Z_PER) and ss[SS_PZ] == 0.0 and not _dropped(hk, i, R_DEP_DROP, sp[Z_DROP]):
+        _depth(i, x_now, hk, sp, ss)
     _deliver(i, ss, SS_PZ, 1, bus, B_DEP)
-    # compass
-    if _due(i, sp, C_ON, C_PER) and ss[SS_PC] == 0.0 and not _dropped(key, i, R_CMP_DROP, sp[C_DROP]):
-        ss[SS_PC] = 1.0
-        ss[SS_PC + 1] = i + sp[C_LAT]
-        ss[SS_PC + 2] = i
-        n_c = normal_pair(key, _ctr(i, R_CMP))[0]
-        ss[SS_PC + 3] = wrap_angle(heading(x[3:7]) + ss[SS_CB] + sp[C_SIG] * n_c)
+    if _due(i, sp, C_ON, C_PER) and ss[SS_PC] == 0.0 and not _dropped(hk, i, R_CMP_DROP, sp[C_DROP]):
+        _compass(i, x_now, hk, sp, ss)
     _deliver(i, ss, SS_PC, 1, bus, B_CMP)
-    # USBL
-    if _due(i, sp, U_ON, U_PER) and ss[SS_PU] == 0.0 and not _dropped(key, i, R_USBL_DROP, sp[U_DROP]):
-        dx = x[0] - sp[U_TX]
-        dy = x[1] - sp[U_TX + 1]
-        dz = x[2] - sp[U_TX + 2]
-        r = math.sqrt(dx * dx + dy * dy + dz * dz)
-        if r <= sp[U_RMAX]:
-            s = math.sqrt(sp[U_SIG0] * sp[U_SIG0] + (sp[U_REL] * r) ** 2)
-            ss[SS_PU] = 1.0
-            ss[SS_PU + 1] = i + sp[U_LAT] + round(2.0 * r / sp[U_C] / sp[S_DT])
-            ss[SS_PU + 2] = i
-            for j in range(3):
-                ss[SS_PU + 3 + j] = x[j] + s * normal_pair(key, _ctr(i, R_USBL + j))[0]
+    if _due(i, sp, U_ON, U_PER) and ss[SS_PU] == 0.0 and not _dropped(hk, i, R_USBL_DROP, sp[U_DROP]):
+        _usbl(i, x_now, hk, sp, ss)
     _deliver(i, ss, SS_PU, 3, bus, B_USBL)
-    # GNSS: only with the antenna above water
     if sp[G_ON] != 0.0:
-        if x[2] - sp[S_SURF] <= sp[G_DMAX]:
-            ss[SS_SURF] += 1.0
-        else:
-            ss[SS_SURF] = 0.0
-        if (
-            i % int(sp[G_PER]) == 0
-            and ss[SS_SURF] >= sp[G_ACQ]
-            and ss[SS_PG] == 0.0
-            and not _dropped(key, i, R_GNSS_DROP, sp[G_DROP])
-        ):
-            ss[SS_PG] = 1.0
-            ss[SS_PG + 1] = i + sp[G_LAT]
-            ss[SS_PG + 2] = i
-            for j in range(2):
-                ss[SS_PG + 3 + j] = x[j] + sp[G_SIG] * normal_pair(key, _ctr(i, R_GNSS + j))[0]
-        _deliver(i, ss, SS_PG, 2, bus, B_GNSS)
-    # the oldest sample step still needed: in flight, or delivered now (read after others' updates)
-    oldest = float(i)
-    for o in (SS_PD, SS_PZ, SS_PC, SS_PU, SS_PG):
-        if ss[o] != 0.0 and ss[o + 2] < oldest:
-            oldest = ss[o + 2]
-    if bus[B_DVL] != 0.0:
-        oldest = min(oldest, bus[B_DVL + 2])
-    for o in (B_DEP, B_CMP, B_USBL, B_GNSS):
-        if bus[o] != 0.0:
-            oldest = min(oldest, bus[o + 1])
-    bus[B_OLDEST] = oldest
+        _gnss(i, x_now, hk, sp, ss, bus)
+    bus[B_OLDEST] = _oldest(i, ss, bus)
