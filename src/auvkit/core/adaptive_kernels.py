@@ -114,7 +114,7 @@ NOISE_W = 12
 N_SIGNALS = 8  # V, V1, V2, position_error, attitude_error, velocity_error, angular_velocity_error, s_norm
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", _nrt=False)
 def _rot_to(cp, o, e0, e1, e2, e3):  # pragma: no cover - compiled
     """R_b^n(q / |q|) row-major into cp[o:o+9], Fossen (2021) eq. (2.72) (as core.kinematics.quat_to_rot)."""
     c = 2.0 / (e0 * e0 + e1 * e1 + e2 * e2 + e3 * e3)
@@ -129,7 +129,7 @@ def _rot_to(cp, o, e0, e1, e2, e3):  # pragma: no cover - compiled
     cp[o + 8] = 1.0 - c * (e1 * e1 + e2 * e2)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", _nrt=False)
 def _prepare(t, z, zo, cp, w):  # pragma: no cover - compiled
     """Errors, nu_d, nu_r, nu_r', s (eqs. 19-21) into the workspace."""
     rr = w + W_R
@@ -266,7 +266,7 @@ def _prepare(t, z, zo, cp, w):  # pragma: no cover - compiled
         cp[w + W_K + 2] = cp[rd + 6 + 2]
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def noise_index(t, n, dt_n, t0):  # pragma: no cover - compiled
     """Row of the noise table held at time t (zero-order hold, clipped to the table)."""
     k = int(math.floor((t - t0) / dt_n + 1e-9))
@@ -277,7 +277,7 @@ def noise_index(t, n, dt_n, t0):  # pragma: no cover - compiled
     return k
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", _nrt=False)
 def _measure(t, z, cp, w):  # pragma: no cover - compiled
     """The plant state as the controller measures it: x + noise, q * [1; delta/2] renormalised."""
     nb = int(cp[H_NOISE])
@@ -306,7 +306,7 @@ def _measure(t, z, cp, w):  # pragma: no cover - compiled
         cp[m + 7 + i] = z[7 + i] + cp[r + 6 + i]
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _terms(z, cp, w, npar, ndof, adapt, a_off, b_off, v_arr, v_off, phis, do_tau):  # pragma: no cover
     """Accumulate Phi theta_hat into W_TAU (when ``do_tau``) and Phi^T s_e into ``phis``.
 
@@ -431,7 +431,7 @@ def _terms(z, cp, w, npar, ndof, adapt, a_off, b_off, v_arr, v_off, phis, do_tau
             cp[w + W_TAU + r] += cp[acc + r]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", _nrt=False)
 def _rates(z, cp, w, npar, ndof, phis):  # pragma: no cover - compiled
     """theta_hat' into the workspace after Phi^T s: dead zone, sigma-modification, projection."""
     snorm = 0.0
@@ -455,7 +455,7 @@ def _rates(z, cp, w, npar, ndof, phis):  # pragma: no cover - compiled
         cp[o + k] = rate
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _evaluate(t, z, cp, w):  # pragma: no cover - compiled
     """tau before saturation and Phi^T s into the workspace; remember (t, z)."""
     if cp[H_NOISE] != 0.0:
@@ -506,7 +506,7 @@ def _evaluate(t, z, cp, w):  # pragma: no cover - compiled
     cp[w + W_VALID] = 1.0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", _nrt=False)
 def _ensure(t, z, cp):  # pragma: no cover - compiled
     w = int(cp[H_WORK])
     if cp[w + W_VALID] == 1.0 and cp[w + W_T] == t:
@@ -522,7 +522,7 @@ def _ensure(t, z, cp):  # pragma: no cover - compiled
     return w
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", _nrt=False)
 def adaptive_output(t, z, cp, tau):  # pragma: no cover - compiled
     """tau = Phi theta_hat - K_D s (eq. 23), saturated when asked, zero on uncontrolled DOFs."""
     w = _ensure(t, z, cp)
@@ -538,7 +538,7 @@ def adaptive_output(t, z, cp, tau):  # pragma: no cover - compiled
         tau[i] = v
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", _nrt=False)
 def adaptive_derivative(t, z, cp, dxc):  # pragma: no cover - compiled
     """theta_hat' = -Gamma (Phi^T s + sigma (theta_hat - theta_0)) with dead zone and projection (eq. 25)."""
     npar = dxc.shape[0]
@@ -550,7 +550,7 @@ def adaptive_derivative(t, z, cp, dxc):  # pragma: no cover - compiled
         dxc[k] = cp[o + k]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", _nrt=False)
 def adaptive_signals(t, z, cp, out):  # pragma: no cover - compiled
     """V = 1/2 s^T M s + 1/2 theta~^T Gamma^-1 theta~ (eq. 26), V1, V2 and error norms."""
     w = _ensure(t, z, cp)

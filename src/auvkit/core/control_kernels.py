@@ -36,7 +36,7 @@ PD_REST = 20  # W, B, r_G (3), r_B (3)
 PD_N = 28
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def pd_output(z, cp, tau, s):  # pragma: no cover - compiled
     """PD wrench on scalars (no array views: this runs four times per RK4 step)."""
     n = math.sqrt(z[3] * z[3] + z[4] * z[4] + z[5] * z[5] + z[6] * z[6])
@@ -96,7 +96,7 @@ def pd_output(z, cp, tau, s):  # pragma: no cover - compiled
         tau[5] -= (xg * fg1 - yg * fg0) + (xb * fb1 - yb * fb0)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", _nrt=False)
 def control_output(kind, t, z, cp, tau, s):  # pragma: no cover - compiled
     """Commanded wrench of controller ``kind`` into ``tau`` (6)."""
     if kind == CONSTANT:
@@ -111,7 +111,7 @@ def control_output(kind, t, z, cp, tau, s):  # pragma: no cover - compiled
             tau[i] = float("nan")
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", _nrt=False)
 def control_derivative(kind, t, z, cp, dxc, s):  # pragma: no cover - compiled
     """Rates of the controller states (none for CONSTANT and PD)."""
     if kind == ADAPTIVE:
@@ -121,7 +121,7 @@ def control_derivative(kind, t, z, cp, dxc, s):  # pragma: no cover - compiled
         dxc[i] = 0.0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", _nrt=False)
 def control_signals(kind, t, z, cp, out, s):  # pragma: no cover - compiled
     """Logged signals of controller ``kind`` into ``out``."""
     if kind == ADAPTIVE:

@@ -26,7 +26,7 @@ from auvkit.core.kinematics import quat_normalize, quat_to_rot
 N_SCRATCH = 32
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _coriolis_times(mflat, off, v, out, sign):  # pragma: no cover - compiled
     """out += sign * C(v) v for the mass matrix stored at mflat[off:off+36] (Fossen eq. 6.43).
 
@@ -60,7 +60,7 @@ def _coriolis_times(mflat, off, v, out, sign):  # pragma: no cover - compiled
     out[5] += sign * (u0 * a1 - u1 * a0 + w0 * b1 - w1 * b0)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", _nrt=False)
 def _strip_integrals(v, r, a, b):  # pragma: no cover - compiled
     """(I0, I1) = (int_a^b |v + x r| (v + x r) dx, int_a^b x |v + x r| (v + x r) dx), exactly.
 
@@ -89,7 +89,7 @@ def _strip_integrals(v, r, a, b):  # pragma: no cover - compiled
     return i0, i1
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", _nrt=False)
 def hull_forces(p, n0, n1, n2, wp, wq, wr, a0, a1, a2):  # pragma: no cover - compiled
     """Slender-hull terms added to f (N, N m) for the relative velocity nu_r = [n0..n2, wp, wq, wr].
 
@@ -152,7 +152,7 @@ def hull_forces(p, n0, n1, n2, wp, wq, wr, a0, a1, a2):  # pragma: no cover - co
     return f0, f1, f2, f3, f4, f5
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def generalized_forces(x, tau, p, R, nur, f):  # pragma: no cover - compiled
     """f = tau + tau_e - C nu - D nu_r - g + M_A nu_c' (all but M nu'), N and N m.
 
@@ -237,7 +237,7 @@ def generalized_forces(x, tau, p, R, nur, f):  # pragma: no cover - compiled
         f[5] += (xg * fg1 - yg * fg0) + (xb * fb1 - yb * fb0)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", _nrt=False)
 def plant_rhs_current(x, tau, p, vc0, vc1, vc2, ac0, ac1, ac2, xdot, s):  # pragma: no cover - compiled
     """x' of the 13-state plant for body wrench ``tau`` (N, N m) in the current ``vc`` (NED, m/s).
 
@@ -435,7 +435,7 @@ def plant_rhs_current(x, tau, p, vc0, vc1, vc2, ac0, ac1, ac2, xdot, s):  # prag
         )
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def plant_rhs(x, tau, p, xdot, s):  # pragma: no cover - compiled
     """x' of the 13-state plant for body wrench ``tau`` (N, N m); writes ``xdot``.
 
@@ -449,7 +449,7 @@ def plant_rhs(x, tau, p, xdot, s):  # pragma: no cover - compiled
     plant_rhs_current(x, tau, p, p[L.VC], p[L.VC + 1], p[L.VC + 2], 0.0, 0.0, 0.0, xdot, s)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def rk4_step(x, tau, p, dt, out, k, s):  # pragma: no cover - compiled
     """One classical RK4 step with zero-order-hold ``tau``; quaternion renormalised.
 
@@ -472,7 +472,7 @@ def rk4_step(x, tau, p, dt, out, k, s):  # pragma: no cover - compiled
     quat_normalize(out[3:7])
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def state_is_sane(x, max_speed, max_rate):  # pragma: no cover - compiled
     """False when x holds NaN/inf or |nu| leaves the physical bounds."""
     for i in range(x.shape[0]):

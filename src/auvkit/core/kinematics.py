@@ -13,7 +13,7 @@ import numpy as np
 from numba import njit
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def quat_to_rot(q, out):  # pragma: no cover - compiled
     """R_b^n(q / |q|) into ``out`` (3x3); Fossen (2021) eq. (2.72), the transpose of paper eq. (73).
 
@@ -37,7 +37,7 @@ def quat_to_rot(q, out):  # pragma: no cover - compiled
     out[2, 2] = 1.0 - c * (e1 * e1 + e2 * e2)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def quat_rate(q, w, out):  # pragma: no cover - compiled
     """q_dot = T(q) omega, Fossen (2021) eq. (2.85); paper eqs. (71)-(74)."""
     e0 = q[0]
@@ -50,7 +50,7 @@ def quat_rate(q, w, out):  # pragma: no cover - compiled
     out[3] = 0.5 * (-e2 * w[0] + e1 * w[1] + e0 * w[2])
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def quat_normalize(q):  # pragma: no cover - compiled
     """Renormalise q in place (unit norm, scalar part kept non-negative is not enforced)."""
     n = math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
@@ -78,7 +78,7 @@ def euler_to_quat(phi, theta, psi, out):  # pragma: no cover - compiled
             out[i] = -out[i]
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def quat_to_euler(q, out):  # pragma: no cover - compiled
     """ZYX Euler angles (phi, theta, psi) of a unit quaternion, Fossen (2021) eq. (2.93)."""
     e0 = q[0]

@@ -58,7 +58,7 @@ A_CONST = 0
 A_ROTATE = 1
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _spline_eval(tp, off, t, out, o):  # pragma: no cover - compiled
     base = off + SPLINE_DATA
     n = int(tp[base])
@@ -104,7 +104,7 @@ def _spline_eval(tp, off, t, out, o):  # pragma: no cover - compiled
         out[o + O_A + ax] = acc
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def traj_eval(tp, off, t, out, o):  # pragma: no cover - compiled
     """Desired pose, velocity and acceleration of the trajectory at ``tp[off:]`` at time t (s)."""
     pk = int(tp[off + POS_KIND])
