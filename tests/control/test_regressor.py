@@ -91,3 +91,45 @@ def test_bad_terms_get_one_line(call, match):
     with pytest.raises(ConfigError, match=match) as exc:
         call()
     assert "\n" not in str(exc.value)
+
+
+@pytest.mark.parametrize("dofs", [(0, 1, 2, 3, 4, 5), (0, 3, 4, 5), (1, 5)])
+def test_compiled_regressor_loop_is_phi_theta_and_phi_transpose_s(bandara, rng, dofs):
+    """``adaptive_kernels._terms`` (no columns formed) against the dense ``Phi`` of ``matrix``."""
+    from auvkit.control import AdaptiveTrackingController
+    from auvkit.core import adaptive_kernels as ak
+    from auvkit.guidance import SetpointReference
+
+    terms = RegressorTerms.from_model(dofs, coriolis=True, off_diagonal_mass=True, restoring=True)
+    nd = len(terms.dofs)
+    ctrl = AdaptiveTrackingController(SetpointReference(), terms, kd=np.ones(nd), lam=np.ones(nd),
+                                      gamma=np.full(terms.n, 0.5), theta0=terms.values(bandara))
+    cp = ctrl.compiled_spec().params.copy()
+    w = int(cp[ak.H_WORK])
+    npar = terms.n
+    z = np.zeros(13 + npar)
+    theta = rng.normal(size=npar)
+    z[13:] = theta
+    for _ in range(3):
+        a, v, b, s = (rng.normal(size=6) for _ in range(4))
+        s[[i for i in range(6) if i not in terms.dofs]] = 0.0  # _prepare zeroes s off the controlled DOFs
+        q = rng.normal(size=4)
+        q /= np.linalg.norm(q)
+        k = quat_to_rot(q)[2, :]
+        cp[w + ak.W_NURD : w + ak.W_NURD + 6] = a
+        cp[w + ak.W_NUR : w + ak.W_NUR + 6] = b
+        cp[w + ak.W_SE : w + ak.W_SE + 6] = s
+        cp[w + ak.W_K : w + ak.W_K + 3] = k
+        cp[w + ak.W_TAU : w + ak.W_TAU + 6] = 0.0
+        z[7:13] = v
+        phis = w + ak.W_Z + int(cp[ak.H_NZ])
+        ak._terms(z, cp, w, npar, nd, True, w + ak.W_NURD, w + ak.W_NUR, z, 7, phis, np.bool_(True))
+        Phi = terms.matrix(a, v, b, k)  # the controlled rows, in the order of terms.dofs
+        rows = list(terms.dofs)
+        want_tau = np.zeros(6)
+        want_tau[rows] = Phi @ theta
+        np.testing.assert_allclose(cp[w + ak.W_TAU : w + ak.W_TAU + 6], want_tau, rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(cp[phis : phis + npar], Phi.T @ s[rows], rtol=1e-12, atol=1e-12)
+        # control: the regressor of the wrong velocity (b for v) is not what the kernel computes
+        wrong = terms.matrix(a, b, b, k)
+        assert np.abs(wrong.T @ s[rows] - cp[phis : phis + npar]).max() > 1e-6
