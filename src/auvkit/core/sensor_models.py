@@ -568,8 +568,7 @@ def sensors_step(i, x_prev, x_now, vc, key, sp, ss, bus):  # pragma: no cover - 
     hk = key_hash(key)
     if sp[I_ON] != 0.0:
         _imu(i, x_prev, x_now, hk, sp, ss, bus)
-    # each sensor's sampling is its own function: this one, run every step, stays small (a
-    # compiled function's entry initialises every local of its body, taken branch or not)
+    # each sensor's sampling is its own function, called only on the steps it samples
     if _due(i, sp, D_ON, D_PER):
         _dvl(i, x_now, vc, hk, sp, ss)
     if ss[SS_PD] != 0.0 and ss[SS_PD + 1] <= i:
