@@ -38,6 +38,7 @@ import numpy as np
 from numba import njit
 
 from auvkit.core import sensor_models as sk
+from auvkit.core.kinematics import rot_entries
 from auvkit.core.random import STREAM_NAV_INIT, normal_pair, stream_counter
 
 N_ERR = 15
@@ -135,15 +136,11 @@ def eskf_init(x_true, key, ep, es, P, hist):  # pragma: no cover - compiled
             c = stream_counter(STREAM_NAV_INIT, 0, 2 * (_FIRST_DRAW + j))
             dpv[j] = ep[E_P0 + j] * normal_pair(key, c)[0]
     e0, e1, e2, e3 = x_true[3], x_true[4], x_true[5], x_true[6]
-    cq = 2.0 / (e0 * e0 + e1 * e1 + e2 * e2 + e3 * e3)
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = rot_entries(e0, e1, e2, e3)
     u, v, w = x_true[7], x_true[8], x_true[9]
-    # R v_body with R = R_b^n(q), Fossen (2021) eq. (2.72)
-    es[S_V] = ((1.0 - cq * (e2 * e2 + e3 * e3)) * u + cq * (e1 * e2 - e3 * e0) * v
-               + cq * (e1 * e3 + e2 * e0) * w)
-    es[S_V + 1] = (cq * (e1 * e2 + e3 * e0) * u + (1.0 - cq * (e1 * e1 + e3 * e3)) * v
-                   + cq * (e2 * e3 - e1 * e0) * w)
-    es[S_V + 2] = (cq * (e1 * e3 - e2 * e0) * u + cq * (e2 * e3 + e1 * e0) * v
-                   + (1.0 - cq * (e1 * e1 + e2 * e2)) * w)
+    es[S_V] = r00 * u + r01 * v + r02 * w  # R v_body
+    es[S_V + 1] = r10 * u + r11 * v + r12 * w
+    es[S_V + 2] = r20 * u + r21 * v + r22 * w
     for j in range(3):
         es[S_P + j] = x_true[j] - dpv[j]
         es[S_V + j] -= dpv[3 + j]
@@ -177,26 +174,16 @@ def eskf_predict(w_m, f_m, T, ep, es, P, wk):  # pragma: no cover - compiled
     a1 = f_m[1] - es[S_BA + 1]
     a2 = f_m[2] - es[S_BA + 2]
     q0, q1, q2, q3 = es[S_Q], es[S_Q + 1], es[S_Q + 2], es[S_Q + 3]
-    # R = R_b^n(q) at the step start, Fossen (2021) eq. (2.72) (scalars: no arrays in the hot path)
-    r00 = 1.0 - 2.0 * (q2 * q2 + q3 * q3)
-    r01 = 2.0 * (q1 * q2 - q3 * q0)
-    r02 = 2.0 * (q1 * q3 + q2 * q0)
-    r10 = 2.0 * (q1 * q2 + q3 * q0)
-    r11 = 1.0 - 2.0 * (q1 * q1 + q3 * q3)
-    r12 = 2.0 * (q2 * q3 - q1 * q0)
-    r20 = 2.0 * (q1 * q3 - q2 * q0)
-    r21 = 2.0 * (q2 * q3 + q1 * q0)
-    r22 = 1.0 - 2.0 * (q1 * q1 + q2 * q2)
+    # R = R_b^n(q) at the step start (scalars: no arrays in the hot path)
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = rot_entries(q0, q1, q2, q3)
     # midpoint attitude for the velocity increment (second order in T)
     h0, h1, h2, h3 = _qexp(0.5 * w0 * T, 0.5 * w1 * T, 0.5 * w2 * T)
     m0, m1, m2, m3 = _qmul(q0, q1, q2, q3, h0, h1, h2, h3)
-    # c = R(q_mid) a + g_n (R_b^n of the midpoint attitude, eq. 2.72)
-    c0 = ((1.0 - 2.0 * (m2 * m2 + m3 * m3)) * a0 + 2.0 * (m1 * m2 - m3 * m0) * a1
-          + 2.0 * (m1 * m3 + m2 * m0) * a2)
-    c1 = (2.0 * (m1 * m2 + m3 * m0) * a0 + (1.0 - 2.0 * (m1 * m1 + m3 * m3)) * a1
-          + 2.0 * (m2 * m3 - m1 * m0) * a2)
-    c2 = (2.0 * (m1 * m3 - m2 * m0) * a0 + 2.0 * (m2 * m3 + m1 * m0) * a1
-          + (1.0 - 2.0 * (m1 * m1 + m2 * m2)) * a2 + ep[E_G])
+    # c = R(q_mid) a + g_n
+    s00, s01, s02, s10, s11, s12, s20, s21, s22 = rot_entries(m0, m1, m2, m3)
+    c0 = s00 * a0 + s01 * a1 + s02 * a2
+    c1 = s10 * a0 + s11 * a1 + s12 * a2
+    c2 = s20 * a0 + s21 * a1 + s22 * a2 + ep[E_G]
     # eq. (260)
     es[S_P] += es[S_V] * T + 0.5 * c0 * T * T
     es[S_P + 1] += es[S_V + 1] * T + 0.5 * c1 * T * T

@@ -13,6 +13,20 @@ import numpy as np
 from numba import njit
 
 
+@njit(cache=True, inline="always", _nrt=False)
+def rot_entries(e0, e1, e2, e3):  # pragma: no cover - compiled
+    """The nine entries of R_b^n(q / |q|), row by row, as scalars (for hot kernels: no array).
+
+    Fossen (2021) eq. (2.72), as :func:`quat_to_rot`.
+    """
+    c = 2.0 / (e0 * e0 + e1 * e1 + e2 * e2 + e3 * e3)
+    return (
+        1.0 - c * (e2 * e2 + e3 * e3), c * (e1 * e2 - e3 * e0), c * (e1 * e3 + e2 * e0),
+        c * (e1 * e2 + e3 * e0), 1.0 - c * (e1 * e1 + e3 * e3), c * (e2 * e3 - e1 * e0),
+        c * (e1 * e3 - e2 * e0), c * (e2 * e3 + e1 * e0), 1.0 - c * (e1 * e1 + e2 * e2),
+    )
+
+
 @njit(cache=True, _nrt=False)
 def quat_to_rot(q, out):  # pragma: no cover - compiled
     """R_b^n(q / |q|) into ``out`` (3x3); Fossen (2021) eq. (2.72), the transpose of paper eq. (73).

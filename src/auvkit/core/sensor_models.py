@@ -46,6 +46,7 @@ import math
 import numpy as np
 from numba import njit
 
+from auvkit.core.kinematics import rot_entries
 from auvkit.core.random import (
     STREAM_NAV,
     STREAM_NAV_INIT,
@@ -340,18 +341,7 @@ def _dvl(i, x, vc, hk, sp, ss):  # pragma: no cover - compiled
         return  # still busy with the last ping
     if _dropped(hk, i, R_DVL_DROP, sp[D_DROP]):
         return
-    # R = R_b^n(q), Fossen (2021) eq. (2.72), as scalars (no allocation)
-    e0, e1, e2, e3 = x[3], x[4], x[5], x[6]
-    cq = 2.0 / (e0 * e0 + e1 * e1 + e2 * e2 + e3 * e3)
-    r00 = 1.0 - cq * (e2 * e2 + e3 * e3)
-    r01 = cq * (e1 * e2 - e3 * e0)
-    r02 = cq * (e1 * e3 + e2 * e0)
-    r10 = cq * (e1 * e2 + e3 * e0)
-    r11 = 1.0 - cq * (e1 * e1 + e3 * e3)
-    r12 = cq * (e2 * e3 - e1 * e0)
-    r20 = cq * (e1 * e3 - e2 * e0)
-    r21 = cq * (e2 * e3 + e1 * e0)
-    r22 = 1.0 - cq * (e1 * e1 + e2 * e2)
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = rot_entries(x[3], x[4], x[5], x[6])
     alt = sp[D_FLOOR] - x[2]
     alpha = sp[D_ALPHA]
     sa = math.sin(alpha)
