@@ -124,6 +124,29 @@ def test_domain_randomisation_follows_the_study(bandara):
     assert mine.tobytes() == theirs.tobytes()
 
 
+def test_start_states_are_make_state_of_the_offsets():
+    """The batched episode starts equal make_state(p_d + dp, q_d * q(offsets), nu_d) row by row."""
+    from auvkit.core.kinematics import euler_to_quat
+    from auvkit.model.kinematics import quat_mul
+    from auvkit.sim.state import make_state
+
+    env = TrackCircleVectorEnv(4)
+    rng = np.random.default_rng(3)
+    po = rng.uniform(-1, 1, (40, 3))
+    ao = rng.uniform(-170, 170, (40, 3))  # large enough that some q(offsets) flip sign
+    X = env._starts(po, ao)
+    ref0 = env.setup.ref_start
+    dq = np.empty(4)
+    for j in range(40):
+        euler_to_quat(*np.radians(ao[j]), dq)
+        x = make_state(ref0[0:3] + po[j], quat_mul(ref0[3:7], dq), ref0[7:13])
+        np.testing.assert_allclose(X[j], x, rtol=0, atol=4e-16)
+    assert np.allclose(np.linalg.norm(X[:, 3:7], axis=1), 1.0, rtol=0, atol=1e-15)
+    # control: offsets given in rad where deg are expected give other attitudes
+    wrong = env._starts(po, np.radians(ao))
+    assert np.abs(wrong[:, 3:7] - X[:, 3:7]).max() > 0.1
+
+
 def test_autoreset_next_step_and_same_step():
     kw = dict(episode_time=0.3, control_dt=0.1)  # 3 steps per episode
     a = np.zeros((5, 6), dtype=np.float32)

@@ -129,7 +129,7 @@ def _rot_to(cp, o, e0, e1, e2, e3):  # pragma: no cover - compiled
     cp[o + 8] = 1.0 - c * (e1 * e1 + e2 * e2)
 
 
-@njit(cache=True, inline="always", _nrt=False)
+@njit(cache=True, _nrt=False)
 def _prepare(t, z, zo, cp, w):  # pragma: no cover - compiled
     """Errors, nu_d, nu_r, nu_r', s (eqs. 19-21) into the workspace."""
     rr = w + W_R

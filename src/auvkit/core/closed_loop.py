@@ -53,8 +53,7 @@ from auvkit.core import ocean_kernels as ok
 from auvkit.core import sensor_kernels as sk
 from auvkit.core import thruster_dynamics as td
 from auvkit.core.actuator_kernels import IDEAL, SURFACES, actuate
-from auvkit.core.adaptive_kernels import adaptive_derivative, adaptive_output
-from auvkit.core.control_kernels import control_derivative, control_output, control_signals
+from auvkit.core.adaptive_kernels import adaptive_derivative, adaptive_output, adaptive_signals
 from auvkit.core.dynamics import N_SCRATCH, plant_rhs, plant_rhs_current, state_is_sane
 from auvkit.core.kinematics import quat_normalize, quat_to_euler
 from auvkit.core.random import noise_sample
@@ -84,10 +83,32 @@ D_FREE = D_OCEAN + N_D_OCEAN
 N_G_LOG = gk.N_OUT + 1
 
 
+@njit(cache=True, nogil=True, inline="always", _nrt=False)
+def _basic_output(kc, zc, cp, tc, s):  # pragma: no cover - compiled
+    """The commanded wrench of the controllers without states (CONSTANT, PD); NaN for another kind."""
+    if kc == ck.CONSTANT:
+        for j in range(6):
+            tc[j] = cp[j]
+    elif kc == ck.PD:
+        ck.pd_output(zc, cp, tc, s)
+    else:
+        for j in range(6):
+            tc[j] = np.nan
+
+
+@njit(cache=True, nogil=True, inline="always", _nrt=False)
+def _ideal(tc, ta, ff):  # pragma: no cover - compiled
+    """The ideal actuator: the commanded wrench is applied, no thruster forces."""
+    for j in range(6):
+        ta[j] = tc[j]
+    for j in range(ff.shape[0]):
+        ff[j] = 0.0
+
+
 @njit(cache=True, nogil=True)
 def stage_rhs(
-    t, z, zm, noisy, p, kc, cp, ka, ap, ku, up, nc, cur, vc, ac, zdot, zdot_c, zdot_a, tc, fc, ta, ff, s,
-    hold,
+    t, z, zm, noisy, p, kc, cp, acp, ka, ap, ku, up, nc, cur, vc, ac, zdot, zdot_c, zdot_a, tc, fc, ta, ff,
+    s, hold,
 ):  # pragma: no cover - compiled
     """z' of the pipeline at one RK4 stage; ``tc``/``ta``/``ff`` receive the stage's values.
 
@@ -103,20 +124,14 @@ def stage_rhs(
     """
     zc = zm if noisy else z
     if not hold:
-        if kc == ck.CONSTANT:
-            for j in range(6):
-                tc[j] = cp[j]
-        elif kc == ck.PD:
-            ck.pd_output(zc, cp, tc, s)
-        elif kc == ck.ADAPTIVE:
-            adaptive_output(t, zc, cp, tc)
+        if acp is not None:
+            adaptive_output(t, zc, acp, tc)
         else:
-            control_output(kc, t, zc, cp, tc, s)
-    if ka == IDEAL:
-        for j in range(6):
-            ta[j] = tc[j]
-        for j in range(ff.shape[0]):
-            ff[j] = 0.0
+            _basic_output(kc, zc, cp, tc, s)
+    if ap is None:
+        _ideal(tc, ta, ff)
+    elif ka == IDEAL:
+        _ideal(tc, ta, ff)
     elif ka == SURFACES:
         # fins and propellers: the wrench depends on the flow at the vehicle (plant state and the
         # current vc) and on the actuator states xa = [delta, n] (their rates go to zdot_a)
@@ -131,29 +146,33 @@ def stage_rhs(
     else:
         plant_rhs(z, ta, p, zdot, s)
     if nc > 0:
-        if kc == ck.ADAPTIVE:
-            adaptive_derivative(t, zc, cp, zdot_c)
+        if acp is not None:
+            adaptive_derivative(t, zc, acp, zdot_c)
         else:
-            control_derivative(kc, t, zc, cp, zdot_c, s)
+            for j in range(zdot_c.shape[0]):
+                zdot_c[j] = 0.0  # CONSTANT and PD have no states
 
 
 @njit(cache=True, nogil=True)
-def _measure_at(sk_kind, key, step, z, sp, nk, zm, vc, nd):  # pragma: no cover - compiled
+def _measure_at(sk_kind, key, step, z, sp, navp, nk, zm, vc, nd):  # pragma: no cover - compiled
     """The sensor stage at a grid point: draw the step's noise and write the measured state.
 
     NAV / NAV_TRUTH run the navigation stage (sensors and filter; ``vc`` the current at the
-    vehicle, for the DVL's water track; ``nd`` its sampled states).
+    vehicle, for the DVL's water track; ``nd`` its sampled states). ``sp`` (noise) and ``navp``
+    (navigation) are None when no run uses that kind: the branch is then not compiled.
     """
-    if sk_kind == sk.NOISY:
-        noise_sample(key, step, nk)
-        sk.measure(z, sp, nk, zm)
-    elif sk_kind == sk.NAV or sk_kind == sk.NAV_TRUTH:
-        nav.nav_sample(step, z, vc, key, sp, nd, zm, sk_kind == sk.NAV)
+    if sp is not None:
+        if sk_kind == sk.NOISY:
+            noise_sample(key, step, nk)
+            sk.measure(z, sp, nk, zm)
+    if navp is not None:
+        if sk_kind == sk.NAV or sk_kind == sk.NAV_TRUTH:
+            nav.nav_sample(step, z, vc, key, navp, nd, zm, sk_kind == sk.NAV)
 
 
 @njit(cache=True, nogil=True)
 def run_pipeline(
-    ks, z0, p, cp, ap, up, wp, gp, sp, ep, d, key, step0, t0, dt, n_steps, sampled, stride,
+    ks, z0, p, cp, acp, ap, up, wp, gp, sp, navp, ep, d, key, step0, t0, dt, n_steps, sampled, stride,
     max_speed, max_rate, z_log, tc_log, ta_log, f_log, sig_log, g_log, y_log, z_end,
 ):  # pragma: no cover - compiled
     """Advance the pipeline ``n_steps`` RK4 steps from ``(t0, z0, d)``; return the valid grid points.
@@ -168,6 +187,11 @@ def run_pipeline(
         Parameters of the plant (:mod:`auvkit.core.layout`), controller, allocation, actuator
         dynamics, guidance, sensors and ocean. ``cp`` is written by the guidance (its
         reference) and may be a controller's workspace: pass a private copy per run.
+    acp, ap, gp, sp, navp, ep : float arrays or None
+        The optional stages (:func:`optional_stages`): ``acp`` is ``cp`` itself for the adaptive
+        controller, ``navp`` the navigation stage's parameters; None for a stage the run does
+        not use, whose code numba then prunes before compiling (one compiled pipeline per
+        combination of stages in use, each without the code of the others).
     wp : (m, 3) array
         The guidance's set-points or path (NED, m); (1, 3) when there is no guidance.
     d : (nd,) array
@@ -238,7 +262,9 @@ def run_pipeline(
     k0c, k1c, k2c, k3c = k0[nx : nx + nc], k1[nx : nx + nc], k2[nx : nx + nc], k3[nx : nx + nc]
     k0a, k1a, k2a, k3a = k0[nx + nc :], k1[nx + nc :], k2[nx + nc :], k3[nx + nc :]
     noisy = kss == sk.NOISY or kss == sk.NAV
-    umin = gp[gk.G_UMIN] if kg != gk.G_NONE else 0.0  # the guidance's least body-surge reference
+    umin = 0.0
+    if gp is not None:
+        umin = gp[gk.G_UMIN]  # the guidance's least body-surge reference
     nav_est = kss == sk.NAV
     nd = d[D_FREE:]
     if not cur:
@@ -252,24 +278,26 @@ def run_pipeline(
         t = t0 + i * dt
         step = step0 + i
         # sampled stages at the grid point: ocean process, sensors, guidance
-        if cur:
-            ok.ocean_sample(ep, od, key, step, t, dt)
-            ok.ocean_at(ep, od, t, dt, z, vc, ac)
-        _measure_at(kss, key, step, z, sp, nk, zm, vc, nd)
-        if kg != gk.G_NONE:
-            if not noisy:
-                for j in range(7):
-                    zm[j] = z[j]
-            quat_to_euler(zm_q, eul)
-            if kg == gk.G_LOS:
-                gk.los_step(zm_p, eul, wp, gp, gs, g)
-            else:
-                gk.waypoint_step(zm_p, eul, wp, gp, gs, g)
-            gk.reference_from_guidance(zm_p, g, cp, ref_at)
-            if umin > 0.0:
-                gk.surge_floor(zm_q, g, umin, cp, ref_at)
+        if ep is not None:
+            if cur:
+                ok.ocean_sample(ep, od, key, step, t, dt)
+                ok.ocean_at(ep, od, t, dt, z, vc, ac)
+        _measure_at(kss, key, step, z, sp, navp, nk, zm, vc, nd)
+        if gp is not None:
+            if kg != gk.G_NONE:
+                if not noisy:
+                    for j in range(7):
+                        zm[j] = z[j]
+                quat_to_euler(zm_q, eul)
+                if kg == gk.G_LOS:
+                    gk.los_step(zm_p, eul, wp, gp, gs, g)
+                else:
+                    gk.waypoint_step(zm_p, eul, wp, gp, gs, g)
+                gk.reference_from_guidance(zm_p, g, cp, ref_at)
+                if umin > 0.0:
+                    gk.surge_floor(zm_q, g, umin, cp, ref_at)
         stage_rhs(
-            t, z, zm, noisy, p, kc, cp, ka, ap, ku, up, nc, cur, vc, ac, k0, k0c, k0a, tc, fc, ta, ff, s,
+            t, z, zm, noisy, p, kc, cp, acp, ka, ap, ku, up, nc, cur, vc, ac, k0, k0c, k0a, tc, fc, ta, ff, s,
             np.bool_(False),
         )
         logged = i % stride == 0
@@ -290,10 +318,13 @@ def run_pipeline(
                 for j in range(nf):
                     f_log[r, j] = ff[j]
                 if nsig > 0:
-                    if noisy:
-                        control_signals(kc, t, zm, cp, sig, s)
-                    else:
-                        control_signals(kc, t, z, cp, sig, s)
+                    for j in range(nsig):
+                        sig[j] = 0.0  # CONSTANT and PD log no signals
+                    if acp is not None:
+                        if noisy:
+                            adaptive_signals(t, zm, acp, sig)
+                        else:
+                            adaptive_signals(t, z, acp, sig)
                     for j in range(nsig):
                         sig_log[r, j] = sig[j]
                 if ng > 0:
@@ -303,8 +334,9 @@ def run_pipeline(
                 if y_oc >= 0:
                     for j in range(3):
                         y_log[r, y_oc + j] = vc[j]
-                if y_nav >= 0:
-                    nav.nav_log(nd, y_log[r, y_nav : y_nav + nav.N_LOG])
+                if navp is not None:
+                    if y_nav >= 0:
+                        nav.nav_log(nd, y_log[r, y_nav : y_nav + nav.N_LOG])
         if bad:
             for j in range(nz):
                 z_end[j] = z[j]
@@ -313,53 +345,87 @@ def run_pipeline(
             break
         for j in range(nz):
             zt[j] = z[j] + half * k0[j]
-        if kss == sk.NOISY:
-            sk.measure(zt, sp, nk, zm)
-        elif nav_est:
+        if sp is not None:
+            if kss == sk.NOISY:
+                sk.measure(zt, sp, nk, zm)
+        if nav_est:
             for j in range(L.N_STATE, nz):
                 zm[j] = zt[j]  # the controller's own states of the stage; the estimate is held
-        if cur:
-            ok.ocean_at(ep, od, t + half, dt, zt, vc, ac)
+        if ep is not None:
+            if cur:
+                ok.ocean_at(ep, od, t + half, dt, zt, vc, ac)
         stage_rhs(
-            t + half, zt, zm, noisy, p, kc, cp, ka, ap, ku, up, nc, cur, vc, ac, k1, k1c, k1a, tc, fc, ta,
-            ff, s, sampled,
+            t + half, zt, zm, noisy, p, kc, cp, acp, ka, ap, ku, up, nc, cur, vc, ac, k1, k1c, k1a, tc, fc,
+            ta, ff, s, sampled,
         )
         for j in range(nz):
             zt[j] = z[j] + half * k1[j]
-        if kss == sk.NOISY:
-            sk.measure(zt, sp, nk, zm)
-        elif nav_est:
+        if sp is not None:
+            if kss == sk.NOISY:
+                sk.measure(zt, sp, nk, zm)
+        if nav_est:
             for j in range(L.N_STATE, nz):
                 zm[j] = zt[j]  # the controller's own states of the stage; the estimate is held
-        if cur:
-            ok.ocean_at(ep, od, t + half, dt, zt, vc, ac)
+        if ep is not None:
+            if cur:
+                ok.ocean_at(ep, od, t + half, dt, zt, vc, ac)
         stage_rhs(
-            t + half, zt, zm, noisy, p, kc, cp, ka, ap, ku, up, nc, cur, vc, ac, k2, k2c, k2a, tc, fc, ta,
-            ff, s, sampled,
+            t + half, zt, zm, noisy, p, kc, cp, acp, ka, ap, ku, up, nc, cur, vc, ac, k2, k2c, k2a, tc, fc,
+            ta, ff, s, sampled,
         )
         for j in range(nz):
             zt[j] = z[j] + dt * k2[j]
-        if kss == sk.NOISY:
-            sk.measure(zt, sp, nk, zm)
-        elif nav_est:
+        if sp is not None:
+            if kss == sk.NOISY:
+                sk.measure(zt, sp, nk, zm)
+        if nav_est:
             for j in range(L.N_STATE, nz):
                 zm[j] = zt[j]  # the controller's own states of the stage; the estimate is held
-        if cur:
-            ok.ocean_at(ep, od, t + dt, dt, zt, vc, ac)
+        if ep is not None:
+            if cur:
+                ok.ocean_at(ep, od, t + dt, dt, zt, vc, ac)
         stage_rhs(
-            t + dt, zt, zm, noisy, p, kc, cp, ka, ap, ku, up, nc, cur, vc, ac, k3, k3c, k3a, tc, fc, ta,
-            ff, s, sampled,
+            t + dt, zt, zm, noisy, p, kc, cp, acp, ka, ap, ku, up, nc, cur, vc, ac, k3, k3c, k3a, tc, fc,
+            ta, ff, s, sampled,
         )
         for j in range(nz):
             zn[j] = z[j] + h6 * (k0[j] + 2.0 * k1[j] + 2.0 * k2[j] + k3[j])
         quat_normalize(zn_q)
         for j in range(nz):
             z[j] = zn[j]
-        if cur:
-            ok.ocean_advance(ep, od)
+        if ep is not None:
+            if cur:
+                ok.ocean_advance(ep, od)
     for j in range(nz):
         z_end[j] = z[j]
     return n_steps + 1
+
+
+def optional_stages(ks, cp, ap, gp, sp, ep):
+    """The optional-stage arguments ``(acp, ap, gp, sp, navp, ep)`` of :func:`run_pipeline`.
+
+    Each is the given array when a run uses its stage and None otherwise, so that numba prunes
+    the stage's code before it compiles the pipeline (a run without sensors does not compile
+    the navigation filter, an adaptive run not the PD). ``ks`` is one run's kinds or a batch's
+    ``(N, N_KS)`` kinds (a stage is kept when any run uses it; inside, each run still
+    dispatches on its own kinds, except the controller: ``acp`` given means every run is
+    adaptive); the other arrays are passed through as they are (a batch's rows, or one run's
+    vector).
+    """
+    ks = np.asarray(ks)
+    col = (lambda k: ks[:, k]) if ks.ndim == 2 else (lambda k: ks[k : k + 1])
+    kss = col(K_SENSOR)
+    adaptive = col(K_CONTROL) == ck.ADAPTIVE
+    if np.any(adaptive) and not np.all(adaptive):
+        raise ValueError("a batch cannot mix the adaptive controller with other controllers")
+    return (
+        cp if np.all(adaptive) else None,
+        ap if np.any(col(K_ALLOC) != IDEAL) else None,
+        gp if np.any(col(K_GUIDANCE) != gk.G_NONE) else None,
+        sp if np.any(kss == sk.NOISY) else None,
+        sp if np.any((kss == sk.NAV) | (kss == sk.NAV_TRUTH)) else None,
+        ep if np.any(col(K_OCEAN) != ok.CONSTANT) else None,
+    )
 
 
 def run_closed_loop(
@@ -378,9 +444,11 @@ def run_closed_loop(
     ks[K_NC] = z0.shape[0] - L.N_STATE
     ks[K_Y_OCEAN] = -1
     m = z_out.shape[0]
+    cp = np.array(cp, dtype=np.float64)
+    acp, ap, _, _, _, _ = optional_stages(ks, cp, ap, None, None, None)
     return run_pipeline(
-        ks, np.ascontiguousarray(z0, dtype=np.float64), p, np.array(cp, dtype=np.float64), ap, np.zeros(1),
-        np.zeros((1, 3)), np.zeros(gk.N_GP), np.zeros(sk.N_NOISE), np.zeros(1), np.zeros(D_FREE),
+        ks, np.ascontiguousarray(z0, dtype=np.float64), p, cp, acp, ap, np.zeros(1),
+        np.zeros((1, 3)), None, None, None, None, np.zeros(D_FREE),
         np.uint64(0), 0, float(t0), float(dt), int(n_steps), bool(sampled), 1, float(max_speed),
         float(max_rate), z_out, tau_cmd_out, tau_out, f_out, sig_out, np.zeros((m, 0)), np.zeros((m, 0)),
         np.zeros(z0.shape[0]),

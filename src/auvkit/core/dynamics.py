@@ -89,7 +89,7 @@ def _strip_integrals(v, r, a, b):  # pragma: no cover - compiled
     return i0, i1
 
 
-@njit(cache=True, inline="always", _nrt=False)
+@njit(cache=True, _nrt=False)
 def hull_forces(p, n0, n1, n2, wp, wq, wr, a0, a1, a2):  # pragma: no cover - compiled
     """Slender-hull terms added to f (N, N m) for the relative velocity nu_r = [n0..n2, wp, wq, wr].
 
@@ -237,7 +237,7 @@ def generalized_forces(x, tau, p, R, nur, f):  # pragma: no cover - compiled
         f[5] += (xg * fg1 - yg * fg0) + (xb * fb1 - yb * fb0)
 
 
-@njit(cache=True, inline="always", _nrt=False)
+@njit(cache=True, _nrt=False)
 def plant_rhs_current(x, tau, p, vc0, vc1, vc2, ac0, ac1, ac2, xdot, s):  # pragma: no cover - compiled
     """x' of the 13-state plant for body wrench ``tau`` (N, N m) in the current ``vc`` (NED, m/s).
 

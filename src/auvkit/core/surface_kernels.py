@@ -170,7 +170,7 @@ def _point_velocity(nur, r0, r1, r2):  # pragma: no cover - compiled
     )
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def surfaces_wrench(nur, sp, pos, tau):  # pragma: no cover - compiled
     """Body wrench ``tau`` (6; N, N m) of the fins and propellers at positions ``pos``.
 

@@ -204,8 +204,6 @@ class TrackCircleVectorEnv(gymnasium.vector.VectorEnv):  # type: ignore[misc]
     # ---- sampling ---------------------------------------------------------------------
     def _reset_envs(self, idx: np.ndarray) -> None:
         """Draw a new episode (vehicle, current, start) for the environments ``idx``."""
-        from auvkit.model.kinematics import quat_mul
-        from auvkit.sim.state import make_state
         from auvkit.studies.montecarlo import _draw
 
         m = idx.shape[0]
@@ -229,19 +227,48 @@ class TrackCircleVectorEnv(gymnasium.vector.VectorEnv):  # type: ignore[misc]
             )
         current = np.stack([speed * np.cos(direction), speed * np.sin(direction), np.zeros(m)], axis=1)
         P = self._plants(am, dp, ms, current)
-        ref0 = self.setup.ref_start
-        X = np.empty((m, L.N_STATE))
-        from auvkit.core.kinematics import euler_to_quat
-
-        dq = np.empty(4)
-        for j in range(m):
-            euler_to_quat(*np.radians(att_off[j]), dq)
-            X[j] = make_state(ref0[0:3] + pos_off[j], quat_mul(ref0[3:7], dq), ref0[7:13])
+        X = self._starts(pos_off, att_off)
         b, lane = np.divmod(idx, lanes.LANES)
         self._PB[b, :, lane] = P
         self._XB[b, :, lane] = X
         self._CB[b, :, lane] = 0.0
         self._steps[idx] = 0
+
+    def _starts(self, pos_off: np.ndarray, att_off: np.ndarray) -> np.ndarray:
+        """(m, 13) start states: the reference's start offset by ``pos_off`` (m) and ``att_off`` (deg).
+
+        Batched :func:`auvkit.sim.make_state` of ``(p_d + dp, q_d * q(dphi, dtheta, dpsi), nu_d)``:
+        the quaternion of the Euler offsets as :func:`auvkit.core.kinematics.euler_to_quat` (Fossen
+        2021 eq. 2.97, scalar part made non-negative), the Hamilton product, then normalised.
+        """
+        ref0 = self.setup.ref_start
+        half = 0.5 * np.radians(att_off)
+        c = np.cos(half)
+        sn = np.sin(half)
+        cp, ct, cs = c[:, 0], c[:, 1], c[:, 2]
+        sp, st, ss = sn[:, 0], sn[:, 1], sn[:, 2]
+        b0 = cp * ct * cs + sp * st * ss
+        b1 = sp * ct * cs - cp * st * ss
+        b2 = cp * st * cs + sp * ct * ss
+        b3 = cp * ct * ss - sp * st * cs
+        flip = np.where(b0 < 0.0, -1.0, 1.0)
+        b0, b1, b2, b3 = b0 * flip, b1 * flip, b2 * flip, b3 * flip
+        a0, a1, a2, a3 = ref0[3:7]
+        q = np.stack(
+            [
+                a0 * b0 - a1 * b1 - a2 * b2 - a3 * b3,
+                a0 * b1 + a1 * b0 + a2 * b3 - a3 * b2,
+                a0 * b2 - a1 * b3 + a2 * b0 + a3 * b1,
+                a0 * b3 + a1 * b2 - a2 * b1 + a3 * b0,
+            ],
+            axis=1,
+        )
+        q /= np.sqrt(np.einsum("ij,ij->i", q, q))[:, None]
+        X = np.empty((pos_off.shape[0], L.N_STATE))
+        X[:, L.POS : L.POS + 3] = ref0[0:3] + pos_off
+        X[:, L.QUAT : L.QUAT + 4] = q
+        X[:, L.NU : L.NU + 6] = ref0[7:13]
+        return X
 
     def _plants(self, am: np.ndarray, dp: np.ndarray, ms: np.ndarray, current: np.ndarray) -> np.ndarray:
         """Plant vectors of the scaled vehicles, (m, N_PARAMS): :meth:`Vehicle.scaled` then ``params``.

@@ -253,8 +253,9 @@ def run_batch(
         )
     else:
         kernel = batch_parallel if parallel else batch_serial
+        ACP, AP_, _, SP, NAVP, EP_ = cl.optional_stages(KS, CP, AP, None, NOISE, EP)
         kernel(
-            KS, Z0, P, CP, AP, UP, np.zeros((1, 3)), np.zeros(7), NOISE, EP, D, KEYS, float(t0), float(dt),
+            KS, Z0, P, CP, ACP, AP_, UP, np.zeros((1, 3)), None, SP, NAVP, EP_, D, KEYS, float(t0), float(dt),
             n_steps, bool(sampled), stride, float(max_speed), float(max_rate), Z_LOG, TC, TA, F, SIG, G, Y,
             Z_END, NV,
         )
