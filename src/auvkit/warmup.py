@@ -39,9 +39,15 @@ class Step:
 
 
 def _simulate() -> None:
-    from auvkit.scenario import run_scenario
+    """Each shipped scenario but the mission (its own step): each compiles its stages' pipeline."""
+    from auvkit.scenario import load_scenario
+    from auvkit.scenario.file import list_scenarios
 
-    run_scenario("circle", t_final=0.1, on_divergence="return")
+    for name in list_scenarios():
+        if name == "mission":
+            continue
+        scen, base, source = load_scenario(name)
+        scen.build(base, source).run(t_final=0.1)
 
 
 def _guided() -> None:
@@ -127,7 +133,7 @@ def _trajectories() -> None:
 STEPS: tuple[Step, ...] = (
     # two at a time: the closed loop and the batch first (the longest), then the rest; the
     # one-thread batch after the parallel one, whose shared kernels it then loads
-    Step("simulate", "the closed loop of simulate() (every controller and actuator kind)", _simulate),
+    Step("simulate", "the closed loop of simulate() (the stages of each shipped scenario)", _simulate),
     Step("batch", "the batch of the Monte Carlo studies (parallel)", lambda: _studies(True)),
     Step("mission", "the guided mission (waypoint guidance, allocation)", _guided),
     Step("batch-serial", "the batch in one thread (as dask workers run it)", lambda: _studies(False)),

@@ -27,11 +27,12 @@ from auvkit.core.lanes import LANES, rk4_lanes
 N_OBS = 18
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
-def observe_lane(X, l, t, tp, ref, HIGH, OBS, i):  # pragma: no cover - compiled
+@njit(cache=True, nogil=True, error_model="numpy", _nrt=False)
+def observe_lane(X, l, t, tp, ref, ob, HIGH, OBS, i):  # pragma: no cover - compiled
     """Write the observation of lane ``l`` (state ``X[:, l]``) at time ``t`` into ``OBS[i]``.
 
-    Returns the position error |p - p_d| (m) and the attitude error |eps~|, in float64.
+    ``ref`` (tk.N_OUT) and ``ob`` (N_OBS) are the caller's scratch. Returns the position error
+    |p - p_d| (m) and the attitude error |eps~|, in float64.
     """
     tk.traj_eval(tp, 0, t, ref, 0)
     e0 = X[3, l]
@@ -51,7 +52,6 @@ def observe_lane(X, l, t, tp, ref, HIGH, OBS, i):  # pragma: no cover - compiled
     d0 = X[0, l] - ref[tk.O_P]
     d1 = X[1, l] - ref[tk.O_P + 1]
     d2 = X[2, l] - ref[tk.O_P + 2]
-    ob = np.empty(N_OBS)
     ob[0] = r00 * d0 + r10 * d1 + r20 * d2
     ob[1] = r01 * d0 + r11 * d1 + r21 * d2
     ob[2] = r02 * d0 + r12 * d1 + r22 * d2
@@ -140,6 +140,7 @@ def _env_block(
     K = np.empty((L.N_STATE, LANES))
     A = np.empty((L.N_STATE, LANES))
     ref = np.empty(tk.N_OUT)
+    ob = np.empty(N_OBS)
     go = np.zeros(LANES, dtype=np.bool_)
     div = np.zeros(LANES, dtype=np.bool_)
     for l in range(LANES):
@@ -168,7 +169,7 @@ def _env_block(
         i = b * LANES + l
         k = STEPS[i] + 1
         STEPS[i] = k
-        e_pos, e_att = observe_lane(X, l, k * control_dt, tp, ref, HIGH, OBS, i)
+        e_pos, e_att = observe_lane(X, l, k * control_dt, tp, ref, ob, HIGH, OBS, i)
         failed = div[l] or not e_pos <= max_error
         EPOS[i] = math.inf if div[l] else e_pos
         TERM[i] = failed
@@ -246,9 +247,10 @@ def env_step(
 def env_observe(XB, STEPS, IDX, tp, control_dt, HIGH, OBS, EPOS):  # pragma: no cover - compiled
     """Observations of environments ``IDX`` at their current time, into ``OBS`` / ``EPOS``."""
     ref = np.empty(tk.N_OUT)
+    ob = np.empty(N_OBS)
     for m in range(IDX.shape[0]):
         i = IDX[m]
         b = i // LANES
         l = i - b * LANES
-        e_pos, _ = observe_lane(XB[b], l, STEPS[i] * control_dt, tp, ref, HIGH, OBS, i)
+        e_pos, _ = observe_lane(XB[b], l, STEPS[i] * control_dt, tp, ref, ob, HIGH, OBS, i)
         EPOS[i] = e_pos
