@@ -172,3 +172,17 @@ def test_quaternion_product_and_conjugate():
     b = euler_to_quat(-0.4, 0.5, 1.6)
     np.testing.assert_allclose(quat_to_rot(quat_mul(a, b)), quat_to_rot(a) @ quat_to_rot(b), atol=1e-15)
     np.testing.assert_allclose(quat_mul(a, quat_conj(a)), [1, 0, 0, 0], atol=1e-15)
+
+
+def test_quat_to_euler_rows_is_the_row_function_bit_for_bit():
+    from auvkit.model.kinematics import quat_to_euler_rows
+
+    rng = np.random.default_rng(11)
+    Q = rng.normal(size=(2000, 4))  # not normalised: both normalise inside the rotation
+    Q[:3] = [[1.0, 0, 0, 0], [0.5, 0.5, 0.5, 0.5], [np.sqrt(0.5), 0, np.sqrt(0.5), 0]]  # theta = 90 deg
+    rows = quat_to_euler_rows(Q)
+    one = np.array([quat_to_euler(q) for q in Q])
+    assert rows.shape == (2000, 3) and rows.tobytes() == one.tobytes()
+    # control: the conjugate quaternion (the inverse rotation) gives other angles
+    conj = Q * np.array([1.0, -1, -1, -1])
+    assert np.abs(quat_to_euler_rows(conj)[3:] - one[3:]).max() > 0.5

@@ -21,6 +21,7 @@ __all__ = [
     "quat_mul",
     "quat_T",
     "quat_to_euler",
+    "quat_to_euler_rows",
     "quat_to_rot",
     "rot_zyx",
     "rot_to_quat",
@@ -149,6 +150,23 @@ def quat_to_euler(q: np.ndarray) -> np.ndarray:
     return np.array(
         [np.arctan2(R[2, 1], R[2, 2]), -np.arcsin(np.clip(R[2, 0], -1.0, 1.0)), np.arctan2(R[1, 0], R[0, 0])]
     )
+
+
+def quat_to_euler_rows(Q: np.ndarray) -> np.ndarray:
+    """(n, 3) :func:`quat_to_euler` of each row of the (n, 4) quaternions ``Q``, in one pass.
+
+    The same operations as the one-quaternion function, on columns (the rotation entries of
+    eq. 2.72 that eq. 2.93 reads), so a result log of 10^5 rows costs milliseconds, not seconds.
+    """
+    Q = np.asarray(Q, dtype=float).reshape(-1, 4)
+    e0, e1, e2, e3 = Q[:, 0], Q[:, 1], Q[:, 2], Q[:, 3]
+    c = 2.0 / (e0 * e0 + e1 * e1 + e2 * e2 + e3 * e3)
+    r00 = 1 - c * (e2 * e2 + e3 * e3)
+    r10 = c * (e1 * e2 + e3 * e0)
+    r20 = c * (e1 * e3 - e2 * e0)
+    r21 = c * (e2 * e3 + e1 * e0)
+    r22 = 1 - c * (e1 * e1 + e2 * e2)
+    return np.stack([np.arctan2(r21, r22), -np.arcsin(np.clip(r20, -1.0, 1.0)), np.arctan2(r10, r00)], axis=1)
 
 
 def rot_to_quat(R: np.ndarray) -> np.ndarray:

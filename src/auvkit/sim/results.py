@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 
 from auvkit.core import layout as L
-from auvkit.model.kinematics import quat_to_euler
+from auvkit.model.kinematics import quat_to_euler_rows
 
 __all__ = ["SimulationResult"]
 
@@ -68,7 +68,7 @@ class SimulationResult:
     @property
     def euler(self) -> np.ndarray:
         """(n, 3) ZYX Euler angles (rad) computed from the quaternion."""
-        return np.array([quat_to_euler(q) for q in self.quaternion]).reshape(-1, 3)
+        return quat_to_euler_rows(self.quaternion)
 
     @property
     def eta(self) -> np.ndarray:
