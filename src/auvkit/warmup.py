@@ -3,11 +3,11 @@
 numba compiles a kernel for the exact argument types it is first called with, so the surest
 way to fill the cache with what users will run is to run it: each step below runs a tiny
 instance (a few steps, two runs) of a public entry point, with the arguments the full-size
-runs use. The steps cover the single-run closed loop (``simulate``, every controller and
-actuator kind), the guided mission (``simulate_guided``), the batch of the Monte Carlo
-studies (in parallel and in one thread, as the dask workers run it), the gym environment
-and the vectorised trajectory kernels. A step whose kernels are cached already takes well
-under a second.
+runs use. The steps cover the single-run closed loop (``simulate``: the combination of stages
+of each shipped scenario, each a compiled pipeline of its own), the guided mission
+(``simulate_guided``), the batch of each shipped Monte Carlo study, the structure-of-arrays
+batch, the gym environments and the vectorised trajectory kernels. A step whose kernels are
+cached already takes well under a second.
 
 Steps run in separate processes, ``jobs`` at a time (numba compiles in one thread, so two
 cores compile two groups at once); the cache folder is shared and numba writes each entry
@@ -131,12 +131,11 @@ def _trajectories() -> None:
 
 #: the steps, in the order they run (the most used first)
 STEPS: tuple[Step, ...] = (
-    # two at a time: the closed loop and the batch first (the longest), then the rest; the
-    # one-thread batch after the parallel one, whose shared kernels it then loads
+    # two at a time: the closed loop and the batch first (the longest), then the rest (the
+    # batch in threads and in one thread, as dask workers run it, is the same compiled kernel)
     Step("simulate", "the closed loop of simulate() (the stages of each shipped scenario)", _simulate),
-    Step("batch", "the batch of the Monte Carlo studies (parallel)", lambda: _studies(True)),
+    Step("batch", "the batch of the Monte Carlo studies", lambda: _studies(True)),
     Step("mission", "the guided mission (waypoint guidance, allocation)", _guided),
-    Step("batch-serial", "the batch in one thread (as dask workers run it)", lambda: _studies(False)),
     Step("lanes", "the vectorised (structure-of-arrays) PD batch", _lanes),
     Step("gym", "the gym environments (single and vectorised)", _gym),
     Step("trajectories", "the vectorised reference trajectories", _trajectories),

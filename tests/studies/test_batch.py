@@ -269,3 +269,31 @@ def test_adaptive_controller_states_bit_for_bit(vehicle):
         assert np.array_equal(b.z[r, :, :13], ref.x) and np.array_equal(b.z[r, :, 13:], ref.xc)
         for i, name in enumerate(ctrl.signal_names):
             assert np.array_equal(b.signals[r, :, i], ref.signals[name])
+
+
+@pytest.mark.parametrize("threads", [2, 3, 7])
+def test_threaded_batch_is_the_one_thread_batch_bit_for_bit(vehicle, threads, monkeypatch):
+    """run_rows cuts the rows into slices for a pool of threads: the results may not depend on it."""
+    import numba
+
+    rng = np.random.default_rng(5)
+    n = 23  # not a multiple of any slice size
+    P = np.array([vehicle.scaled(added_mass=f).params(current=rng.uniform(-0.1, 0.1, 3))
+                  for f in rng.uniform(0.7, 1.3, n)])
+    pd = PoseHoldPD(kp=[40.0, 40, 40, 8, 8, 8], kd=[60.0, 60, 60, 4, 4, 4], position=[1.0, 1, 0.5],
+                    vehicle=vehicle)
+    cs = pd.compiled_spec()
+    x0 = make_state([0, 0, 0], [0.0, 0.0, 0.3])
+    noise = np.array([0.01, 0.002, 0.005, 0.001])
+    keys = np.arange(1, n + 1, dtype=np.uint64)
+    kw = dict(dt=0.02, n_steps=60, noise=noise, keys=keys, stride=7, lanes=False)
+    one = run_batch(x0, P, cs.kind, cs.params, 0, np.zeros(1), parallel=False, **kw)
+    monkeypatch.setattr(numba, "get_num_threads", lambda: threads)  # the pool's size
+    many = run_batch(x0, P, cs.kind, cs.params, 0, np.zeros(1), parallel=True, **kw)
+    for a, b in ((one.z, many.z), (one.tau, many.tau), (one.z_end, many.z_end), (one.n_valid, many.n_valid)):
+        assert a.tobytes() == b.tobytes()
+    # control: one run's key changed changes that run only
+    keys2 = keys.copy()
+    keys2[4] += np.uint64(1)
+    other = run_batch(x0, P, cs.kind, cs.params, 0, np.zeros(1), parallel=True, **{**kw, "keys": keys2})
+    assert other.z[4].tobytes() != one.z[4].tobytes() and other.z[5].tobytes() == one.z[5].tobytes()

@@ -94,11 +94,85 @@ def _json_default(o: Any) -> Any:
     raise TypeError(f"not JSON serialisable: {type(o).__name__}")
 
 
-def run_reproduction(out: Path, names: list[str], quiet: bool, fmt: str = "png") -> dict[str, Any]:
-    """Run the experiments, write runs/*.nc, summary.json and report.html; return the summary."""
+#: the queue a worker process of :func:`_experiments` reports its experiment's progress on
+_QUEUE: Any = None
+
+
+def _worker_init(queue: Any) -> None:
+    global _QUEUE
+    _QUEUE = queue
+
+
+def _run_experiment(name: str, out: Path, fmt: str, progress: Any = None) -> tuple[str, Any, str]:
+    """Run experiment ``name``: (name, its ExperimentOutput, "") or (name, None, the error)."""
+    from auvkit.report.style import apply_style, figure_format
+
+    apply_style()  # one style for every figure, also those drawn by other packages (hydro, studies)
+    if progress is None:
+        queue = _QUEUE
+
+        def progress(frac: float, what: str) -> None:
+            if queue is not None:
+                queue.put((name, frac, what))
+
+    try:
+        with figure_format(fmt):
+            return name, get_experiment(name)(out, progress), ""
+    except AuvkitError as exc:
+        return name, None, str(exc)
+
+
+def _experiments(names: list[str], out: Path, fmt: str, jobs: int, progress: Any) -> Any:
+    """Yield ``(name, output or None, error)`` of each experiment, in the order of ``names``.
+
+    With ``jobs`` > 1 the experiments run in that many worker processes at once (each an
+    independent computation: the outputs are the same as one after another); ``progress(name,
+    fraction, what)`` is called in this process as the workers report.
+    """
+    if jobs <= 1 or len(names) <= 1:
+        for name in names:
+            progress(name, 0.0, "running")
+            yield _run_experiment(name, out, fmt, lambda f, w, _n=name: progress(_n, f, w))
+        return
+    import multiprocessing
+    import queue as queue_mod
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+
+    ctx = multiprocessing.get_context("spawn")  # no fork of a process with numba's threads
+    q = ctx.Queue()
+    with ProcessPoolExecutor(jobs, mp_context=ctx, initializer=_worker_init, initargs=(q,)) as pool:
+        futures = {name: pool.submit(_run_experiment, name, out, fmt) for name in names}
+        pending = set(futures.values())
+        while pending:
+            _, pending = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
+            while True:
+                try:
+                    name, frac, what = q.get_nowait()
+                except queue_mod.Empty:
+                    break
+                progress(name, frac, what)
+        for name in names:
+            yield futures[name].result()
+
+
+def reproduction_jobs(n_experiments: int) -> int:
+    """Worker processes for ``n_experiments`` experiments: one per core, at most one per experiment."""
+    import os
+
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    return max(1, min(cores, n_experiments))
+
+
+def run_reproduction(
+    out: Path, names: list[str], quiet: bool, fmt: str = "png", jobs: int = 1
+) -> dict[str, Any]:
+    """Run the experiments, write runs/*.nc, summary.json and report.html; return the summary.
+
+    ``jobs`` > 1 runs the experiments in that many processes at once (the same outputs).
+    """
     from auvkit.io.netcdf import write_result
     from auvkit.report.html import build_report
-    from auvkit.report.style import apply_style, figure_format
+    from auvkit.report.style import apply_style
 
     apply_style()  # one style for every figure, also those drawn by other packages (hydro, studies)
     out.mkdir(parents=True, exist_ok=True)
@@ -127,19 +201,15 @@ def run_reproduction(out: Path, names: list[str], quiet: bool, fmt: str = "png")
     )
     with Progress(*columns, console=err_console, disable=quiet, transient=False) as bar:
         tasks = {n: bar.add_task(n, total=1.0, status="waiting") for n in names}
-        for name in names:
+
+        def progress(name: str, frac: float, what: str) -> None:
+            bar.update(tasks[name], completed=max(0.0, min(1.0, frac)), status=what[:40])
+
+        for name, exp, error in _experiments(names, out, fmt, jobs, progress):
             task = tasks[name]
-
-            def progress(frac: float, what: str, _task: Any = task) -> None:
-                bar.update(_task, completed=max(0.0, min(1.0, frac)), status=what[:40])
-
-            bar.update(task, status="running")
-            try:
-                with figure_format(fmt):
-                    exp = get_experiment(name)(out, progress)
-            except AuvkitError as exc:
-                summary["failures"].append({"experiment": name, "error": str(exc)})
-                bar.update(task, status=f"[red]failed: {exc}"[:60])
+            if exp is None:
+                summary["failures"].append({"experiment": name, "error": error})
+                bar.update(task, status=f"[red]failed: {error}"[:60])
                 continue
             runs: dict[str, str] = {}
             for rname, res in exp.results.items():
@@ -204,6 +274,9 @@ def reproduce_cmd(
     only: list[str] = typer.Option(None, "--only", help="run only these experiments (repeatable)"),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress bars"),
     fmt: str = typer.Option("png", "--format", "-f", help="figure format: png, svg or pdf"),
+    jobs: int = typer.Option(
+        0, "--jobs", "-j", help="experiments run at once, in worker processes (0: one per core)"
+    ),
 ) -> None:
     """Reproduce the paper end to end: figures, netCDF runs, summary.json and report.html."""
     from auvkit.report.style import FORMATS
@@ -214,11 +287,14 @@ def reproduce_cmd(
         fail(f"unknown experiment(s) {', '.join(unknown)}; known: {', '.join(EXPERIMENTS)}")
     if fmt not in FORMATS:
         fail(f"--format must be one of {', '.join(FORMATS)}, got {fmt!r}")
-    if len(names) > 1:  # a cold cache: compile every kernel group at once, on all cores
+    if jobs < 0:
+        fail(f"--jobs must be 0 (one per core) or more, got {jobs}")
+    jobs = jobs or reproduction_jobs(len(names))
+    if len(names) > 1 and jobs <= 1:  # a cold cache: compile every kernel group at once, on all cores
         from auvkit.warmup import ensure_warm
 
         ensure_warm()
-    summary = run_reproduction(out, names, quiet, fmt)
+    summary = run_reproduction(out, names, quiet, fmt, jobs=jobs)
     _print_claims(summary["claims"])
     console.print(
         f"wrote {out / 'report.html'}, {out / 'summary.json'} and {len(summary['experiments'])} experiments' "

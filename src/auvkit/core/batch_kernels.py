@@ -13,12 +13,12 @@ The friendly layer is :func:`auvkit.studies.batch.run_batch`.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange, types
+from numba import njit, types
 from numba.extending import overload
 
 from auvkit.core.closed_loop import run_pipeline
 
-__all__ = ["batch_parallel", "batch_serial", "row_of"]
+__all__ = ["batch_serial", "row_of", "run_rows"]
 
 
 def row_of(A, r):  # pragma: no cover - replaced by the overload in compiled code
@@ -47,23 +47,52 @@ def _row(
     )
 
 
-@njit(cache=True, parallel=True)
-def batch_parallel(
-    KS, Z0, P, CP, ACP, AP, UP, WP, GP, SP, NAVP, EP, D, KEYS, t0, dt, n_steps, sampled, stride, max_speed,
-    max_rate, Z_LOG, TC_LOG, TA_LOG, F_LOG, SIG_LOG, G_LOG, Y_LOG, Z_END, N_VALID,
-):  # pragma: no cover - compiled
-    """All rows, spread over the cores (``prange``): the row a thread computes does not matter."""
-    for r in prange(Z0.shape[0]):
-        _row(r, KS, Z0, P, CP, ACP, AP, UP, WP, GP, SP, NAVP, EP, D, KEYS, t0, dt, n_steps, sampled, stride,
-             max_speed, max_rate, Z_LOG, TC_LOG, TA_LOG, F_LOG, SIG_LOG, G_LOG, Y_LOG, Z_END, N_VALID)
-
-
 @njit(cache=True, nogil=True)
 def batch_serial(
     KS, Z0, P, CP, ACP, AP, UP, WP, GP, SP, NAVP, EP, D, KEYS, t0, dt, n_steps, sampled, stride, max_speed,
     max_rate, Z_LOG, TC_LOG, TA_LOG, F_LOG, SIG_LOG, G_LOG, Y_LOG, Z_END, N_VALID,
 ):  # pragma: no cover - compiled
-    """All rows in this thread, without the GIL (for callers with their own threads)."""
+    """All rows in this thread, without the GIL (:func:`run_rows` runs slices of them in threads)."""
     for r in range(Z0.shape[0]):
         _row(r, KS, Z0, P, CP, ACP, AP, UP, WP, GP, SP, NAVP, EP, D, KEYS, t0, dt, n_steps, sampled, stride,
              max_speed, max_rate, Z_LOG, TC_LOG, TA_LOG, F_LOG, SIG_LOG, G_LOG, Y_LOG, Z_END, N_VALID)
+
+
+#: per-row arguments of :func:`batch_serial` (the others are shared by all rows, or scalars)
+_ROWS = ("KS", "Z0", "P", "CP", "ACP", "AP", "UP", "SP", "NAVP", "D", "KEYS", "Z_LOG", "TC_LOG", "TA_LOG",
+         "F_LOG", "SIG_LOG", "G_LOG", "Y_LOG", "Z_END", "N_VALID")
+_ARGS = ("KS", "Z0", "P", "CP", "ACP", "AP", "UP", "WP", "GP", "SP", "NAVP", "EP", "D", "KEYS", "t0", "dt",
+         "n_steps", "sampled", "stride", "max_speed", "max_rate", "Z_LOG", "TC_LOG", "TA_LOG", "F_LOG",
+         "SIG_LOG", "G_LOG", "Y_LOG", "Z_END", "N_VALID")
+
+
+def run_rows(*args, threads=None):  # type: ignore[no-untyped-def]
+    """:func:`batch_serial` over all rows, spread over ``threads`` threads (numba's thread count).
+
+    The rows are cut into slices (views: the same compiled specialisation) that a pool of
+    threads takes in turn; the kernel releases the GIL, so the threads run on all cores. Each
+    row depends only on its own inputs, so the results are the same bits whatever the number of
+    threads. A thread pool instead of a ``prange`` loop: the parallel loop cost numba about 14 s
+    of compilation per combination of stages (its gufunc, and ``_row`` a second time), cold.
+    """
+    import numba
+
+    if len(args) != len(_ARGS):
+        raise TypeError(f"run_rows takes the {len(_ARGS)} arguments of batch_serial, got {len(args)}")
+    n = args[1].shape[0]
+    threads = int(threads or numba.get_num_threads())
+    if threads <= 1 or n <= 1:
+        batch_serial(*args)
+        return
+    from concurrent.futures import ThreadPoolExecutor
+
+    per_row = [name in _ROWS and a is not None for name, a in zip(_ARGS, args, strict=True)]
+    size = max(1, -(-n // (4 * threads)))  # a few slices per thread: the slow rows even out
+
+    def one(lo: int) -> None:
+        hi = min(n, lo + size)
+        batch_serial(*[a[lo:hi] if row else a for a, row in zip(args, per_row, strict=True)])
+
+    with ThreadPoolExecutor(min(threads, -(-n // size))) as pool:
+        for _ in pool.map(one, range(0, n, size)):
+            pass

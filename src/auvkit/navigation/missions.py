@@ -3,7 +3,7 @@
 :func:`grade_study` runs a shipped scenario (``mission``: the Sec. 5.3 waypoint mission through
 the guidance, allocation and six thrusters; ``circle``: the adaptive tracking of eq. 44) as a
 Monte Carlo batch over sensor grades: every run is the one compiled closed loop
-(:func:`auvkit.core.closed_loop.run_pipeline`, rows of :func:`auvkit.core.batch_kernels.batch_parallel`)
+(:func:`auvkit.core.closed_loop.run_pipeline`, rows of :func:`auvkit.core.batch_kernels.run_rows`)
 with the navigation stage in it, so the guidance and the controller see the filter's estimate.
 A "truth" grade (the controller sees the true state) is the reference row.
 
@@ -110,7 +110,7 @@ def grade_study(
     parallel: bool = True,
 ) -> GradeStudy:
     """Run ``scenario`` ``n_runs`` times per grade with the navigation stage in the loop."""
-    from auvkit.core.batch_kernels import batch_parallel, batch_serial
+    from auvkit.core.batch_kernels import run_rows
     from auvkit.studies.montecarlo import run_keys
 
     built, scen, source = _built(scenario)
@@ -177,12 +177,11 @@ def grade_study(
     from auvkit.sim.simulator import Bounds
 
     bounds = kw.get("bounds") or Bounds.for_vehicle(built.plant)
-    kernel = batch_parallel if parallel else batch_serial
     UP = np.tile(pipe.up, (n, 1))
     ACP, AP_, GP, SP_, NAVP, EP = cl.optional_stages(KS, CP, AP, pipe.gp, SP, pipe.ep)
-    kernel(KS, Z0, P, CP, ACP, AP_, UP, pipe.wp, GP, SP_, NAVP, EP, D, KEYS, t0, dt, n_steps,
-           bool(kw.get("sampled", False)), int(stride), float(bounds.max_speed), float(bounds.max_rate),
-           Z_LOG, TC, TA, F, SIG, G, Y, Z_END, NV)
+    run_rows(KS, Z0, P, CP, ACP, AP_, UP, pipe.wp, GP, SP_, NAVP, EP, D, KEYS, t0, dt, n_steps,
+             bool(kw.get("sampled", False)), int(stride), float(bounds.max_speed), float(bounds.max_rate),
+             Z_LOG, TC, TA, F, SIG, G, Y, Z_END, NV, threads=None if parallel else 1)
     t = t0 + dt * np.minimum(np.arange(m) * stride, n_steps)
     y0 = int(pipe.ks[cl.K_Y_NAV])
     study = GradeStudy(scenario, n_runs, meta={"dt": dt, "duration_s": t_final - t0, "n_steps": n_steps,

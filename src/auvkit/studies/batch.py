@@ -28,7 +28,7 @@ import numpy as np
 from auvkit.core import closed_loop as cl
 from auvkit.core import layout as L
 from auvkit.core import sensor_kernels as sk
-from auvkit.core.batch_kernels import batch_parallel, batch_serial
+from auvkit.core.batch_kernels import run_rows
 from auvkit.core.random import noise_sample
 from auvkit.core.sensor_kernels import N_NOISE
 from auvkit.errors import ConfigError
@@ -252,12 +252,11 @@ def run_batch(
             TC_LOG=TC, TA_LOG=TA, Z_END=Z_END, N_VALID=NV, parallel=parallel,
         )
     else:
-        kernel = batch_parallel if parallel else batch_serial
         ACP, AP_, _, SP, NAVP, EP_ = cl.optional_stages(KS, CP, AP, None, NOISE, EP)
-        kernel(
+        run_rows(
             KS, Z0, P, CP, ACP, AP_, UP, np.zeros((1, 3)), None, SP, NAVP, EP_, D, KEYS, float(t0), float(dt),
             n_steps, bool(sampled), stride, float(max_speed), float(max_rate), Z_LOG, TC, TA, F, SIG, G, Y,
-            Z_END, NV,
+            Z_END, NV, threads=None if parallel else 1,
         )
     return BatchResult(
         t=t,
