@@ -141,9 +141,13 @@ def _experiments(names: list[str], out: Path, fmt: str, jobs: int, progress: Any
     ctx = multiprocessing.get_context("spawn")  # no fork of a process with numba's threads
     q = ctx.Queue()
     with ProcessPoolExecutor(jobs, mp_context=ctx, initializer=_worker_init, initargs=(q,)) as pool:
-        futures = {name: pool.submit(_run_experiment, name, out, fmt) for name in names}
-        pending = set(futures.values())
-        while pending:
+        # the list runs from the quick computations to the studies: the longest first balances
+        # the workers best, so submit from the end (each is handed over in the list's order)
+        by_name = {name: pool.submit(_run_experiment, name, out, fmt) for name in reversed(names)}
+        futures = [by_name[name] for name in names]
+        pending = set(futures)
+        nxt = 0
+        while nxt < len(futures):
             _, pending = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
             while True:
                 try:
@@ -151,8 +155,10 @@ def _experiments(names: list[str], out: Path, fmt: str, jobs: int, progress: Any
                 except queue_mod.Empty:
                     break
                 progress(name, frac, what)
-        for name in names:
-            yield futures[name].result()
+            # hand over the finished ones in order: the caller writes their files meanwhile
+            while nxt < len(futures) and futures[nxt].done():
+                yield futures[nxt].result()
+                nxt += 1
 
 
 def reproduction_jobs(n_experiments: int) -> int:
