@@ -28,6 +28,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from auvkit._frame_stack import deep_compile
+
 # header of the packed parameter vector
 H_N = 0  # number of thrusters n
 H_K = 1  # number of controlled DOFs k
@@ -299,6 +301,7 @@ def _level_wrench(Tk, f, one, a, ref):  # pragma: no cover - compiled
     return dist
 
 
+@deep_compile
 @njit(cache=True)
 def allocate(t, ap, constrained, tau_cmd, tau, forces):  # pragma: no cover - compiled
     """Thruster forces (N) and applied wrench (N, N m) for the commanded wrench at time ``t``.

@@ -45,6 +45,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from auvkit._frame_stack import deep_compile
 from auvkit.core import control_kernels as ck
 from auvkit.core import guidance_kernels as gk
 from auvkit.core import layout as L
@@ -107,7 +108,7 @@ def _ideal(tc, ta, ff):  # pragma: no cover - compiled
 
 @njit(cache=True, nogil=True)
 def stage_rhs(
-    t, z, zm, noisy, p, kc, cp, acp, ka, ap, ku, up, nc, cur, vc, ac, zdot, zdot_c, zdot_a, tc, fc, ta, ff,
+    t, z, zm, noisy, p, kc, pcp, acp, ka, ap, ku, up, nc, cur, vc, ac, zdot, zdot_c, zdot_a, tc, fc, ta, ff,
     s, hold,
 ):  # pragma: no cover - compiled
     """z' of the pipeline at one RK4 stage; ``tc``/``ta``/``ff`` receive the stage's values.
@@ -126,8 +127,8 @@ def stage_rhs(
     if not hold:
         if acp is not None:
             adaptive_output(t, zc, acp, tc)
-        else:
-            _basic_output(kc, zc, cp, tc, s)
+        if pcp is not None:
+            _basic_output(kc, zc, pcp, tc, s)
     if ap is None:
         _ideal(tc, ta, ff)
     elif ka == IDEAL:
@@ -170,9 +171,10 @@ def _measure_at(sk_kind, key, step, z, sp, navp, nk, zm, vc, nd):  # pragma: no 
             nav.nav_sample(step, z, vc, key, navp, nd, zm, sk_kind == sk.NAV)
 
 
+@deep_compile
 @njit(cache=True, nogil=True)
 def run_pipeline(
-    ks, z0, p, cp, acp, ap, up, wp, gp, sp, navp, ep, d, key, step0, t0, dt, n_steps, sampled, stride,
+    ks, z0, p, cp, acp, pcp, ap, up, wp, gp, sp, navp, ep, d, key, step0, t0, dt, n_steps, sampled, stride,
     max_speed, max_rate, z_log, tc_log, ta_log, f_log, sig_log, g_log, y_log, z_end,
 ):  # pragma: no cover - compiled
     """Advance the pipeline ``n_steps`` RK4 steps from ``(t0, z0, d)``; return the valid grid points.
@@ -187,9 +189,10 @@ def run_pipeline(
         Parameters of the plant (:mod:`auvkit.core.layout`), controller, allocation, actuator
         dynamics, guidance, sensors and ocean. ``cp`` is written by the guidance (its
         reference) and may be a controller's workspace: pass a private copy per run.
-    acp, ap, gp, sp, navp, ep : float arrays or None
+    acp, pcp, ap, gp, sp, navp, ep : float arrays or None
         The optional stages (:func:`optional_stages`): ``acp`` is ``cp`` itself for the adaptive
-        controller, ``navp`` the navigation stage's parameters; None for a stage the run does
+        controller, ``pcp`` for the others (CONSTANT, PD; exactly one of the two is given),
+        ``navp`` the navigation stage's parameters; None for a stage the run does
         not use, whose code numba then prunes before compiling (one compiled pipeline per
         combination of stages in use, each without the code of the others).
     wp : (m, 3) array
@@ -297,8 +300,8 @@ def run_pipeline(
                 if umin > 0.0:
                     gk.surge_floor(zm_q, g, umin, cp, ref_at)
         stage_rhs(
-            t, z, zm, noisy, p, kc, cp, acp, ka, ap, ku, up, nc, cur, vc, ac, k0, k0c, k0a, tc, fc, ta, ff, s,
-            np.bool_(False),
+            t, z, zm, noisy, p, kc, pcp, acp, ka, ap, ku, up, nc, cur, vc, ac, k0, k0c, k0a, tc, fc, ta, ff,
+            s, np.bool_(False),
         )
         logged = i % stride == 0
         bad = not state_is_sane(z, max_speed, max_rate)
@@ -355,7 +358,7 @@ def run_pipeline(
             if cur:
                 ok.ocean_at(ep, od, t + half, dt, zt, vc, ac)
         stage_rhs(
-            t + half, zt, zm, noisy, p, kc, cp, acp, ka, ap, ku, up, nc, cur, vc, ac, k1, k1c, k1a, tc, fc,
+            t + half, zt, zm, noisy, p, kc, pcp, acp, ka, ap, ku, up, nc, cur, vc, ac, k1, k1c, k1a, tc, fc,
             ta, ff, s, sampled,
         )
         for j in range(nz):
@@ -370,7 +373,7 @@ def run_pipeline(
             if cur:
                 ok.ocean_at(ep, od, t + half, dt, zt, vc, ac)
         stage_rhs(
-            t + half, zt, zm, noisy, p, kc, cp, acp, ka, ap, ku, up, nc, cur, vc, ac, k2, k2c, k2a, tc, fc,
+            t + half, zt, zm, noisy, p, kc, pcp, acp, ka, ap, ku, up, nc, cur, vc, ac, k2, k2c, k2a, tc, fc,
             ta, ff, s, sampled,
         )
         for j in range(nz):
@@ -385,7 +388,7 @@ def run_pipeline(
             if cur:
                 ok.ocean_at(ep, od, t + dt, dt, zt, vc, ac)
         stage_rhs(
-            t + dt, zt, zm, noisy, p, kc, cp, acp, ka, ap, ku, up, nc, cur, vc, ac, k3, k3c, k3a, tc, fc,
+            t + dt, zt, zm, noisy, p, kc, pcp, acp, ka, ap, ku, up, nc, cur, vc, ac, k3, k3c, k3a, tc, fc,
             ta, ff, s, sampled,
         )
         for j in range(nz):
@@ -402,7 +405,7 @@ def run_pipeline(
 
 
 def optional_stages(ks, cp, ap, gp, sp, ep):
-    """The optional-stage arguments ``(acp, ap, gp, sp, navp, ep)`` of :func:`run_pipeline`.
+    """The optional-stage arguments ``(acp, pcp, ap, gp, sp, navp, ep)`` of :func:`run_pipeline`.
 
     Each is the given array when a run uses its stage and None otherwise, so that numba prunes
     the stage's code before it compiles the pipeline (a run without sensors does not compile
@@ -420,6 +423,7 @@ def optional_stages(ks, cp, ap, gp, sp, ep):
         raise ValueError("a batch cannot mix the adaptive controller with other controllers")
     return (
         cp if np.all(adaptive) else None,
+        None if np.all(adaptive) else cp,
         ap if np.any(col(K_ALLOC) != IDEAL) else None,
         gp if np.any(col(K_GUIDANCE) != gk.G_NONE) else None,
         sp if np.any(kss == sk.NOISY) else None,
@@ -445,9 +449,9 @@ def run_closed_loop(
     ks[K_Y_OCEAN] = -1
     m = z_out.shape[0]
     cp = np.array(cp, dtype=np.float64)
-    acp, ap, _, _, _, _ = optional_stages(ks, cp, ap, None, None, None)
+    acp, pcp, ap, _, _, _, _ = optional_stages(ks, cp, ap, None, None, None)
     return run_pipeline(
-        ks, np.ascontiguousarray(z0, dtype=np.float64), p, cp, acp, ap, np.zeros(1),
+        ks, np.ascontiguousarray(z0, dtype=np.float64), p, cp, acp, pcp, ap, np.zeros(1),
         np.zeros((1, 3)), None, None, None, None, np.zeros(D_FREE),
         np.uint64(0), 0, float(t0), float(dt), int(n_steps), bool(sampled), 1, float(max_speed),
         float(max_rate), z_out, tau_cmd_out, tau_out, f_out, sig_out, np.zeros((m, 0)), np.zeros((m, 0)),

@@ -20,6 +20,7 @@ import math
 import numpy as np
 from numba import njit
 
+from auvkit._frame_stack import deep_compile
 from auvkit.core import layout as L
 from auvkit.core.kinematics import quat_normalize, quat_to_rot
 
@@ -484,6 +485,7 @@ def state_is_sane(x, max_speed, max_rate):  # pragma: no cover - compiled
     return True
 
 
+@deep_compile
 @njit(cache=True)
 def rk4_open_loop(x0, taus, p, dt, max_speed, max_rate, out):  # pragma: no cover - compiled
     """Integrate the plant under a piecewise-constant wrench sequence ``taus`` (n, 6).

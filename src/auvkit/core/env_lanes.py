@@ -19,6 +19,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from auvkit._frame_stack import deep_compile
 from auvkit.core import control_kernels as ck
 from auvkit.core import layout as L
 from auvkit.core import trajectory_kernels as tk
@@ -180,6 +181,7 @@ def _env_block(
             REW[i] = -(e_pos * e_pos + w_att * e_att * e_att + w_act * ACT2[i])
 
 
+@deep_compile
 @njit(cache=True, parallel=True, error_model="numpy")
 def env_step(
     n,
@@ -243,6 +245,7 @@ def env_step(
         )
 
 
+@deep_compile
 @njit(cache=True, nogil=True, error_model="numpy")
 def env_observe(XB, STEPS, IDX, tp, control_dt, HIGH, OBS, EPOS):  # pragma: no cover - compiled
     """Observations of environments ``IDX`` at their current time, into ``OBS`` / ``EPOS``."""

@@ -28,6 +28,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from auvkit._frame_stack import deep_compile
 from auvkit.core import control_kernels as ck
 from auvkit.core import layout as L
 
@@ -700,6 +701,7 @@ def run_block(
                 X[j, l] = XN[j, l]
 
 
+@deep_compile
 @njit(cache=True, parallel=True, error_model="numpy")
 def run_blocks_parallel(
     kind, PB, CB, XB, RUNS, dt, n_steps, sampled, max_speed, max_rate, stride, Z_LOG, TC_LOG, Z_END, N_VALID
@@ -726,6 +728,7 @@ def run_blocks_parallel(
         )
 
 
+@deep_compile
 @njit(cache=True, nogil=True, error_model="numpy")
 def run_blocks_serial(
     kind, PB, CB, XB, RUNS, dt, n_steps, sampled, max_speed, max_rate, stride, Z_LOG, TC_LOG, Z_END, N_VALID

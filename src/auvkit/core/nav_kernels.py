@@ -18,6 +18,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from auvkit._frame_stack import deep_compile
 from auvkit.core import eskf_kernels as ek
 from auvkit.core import sensor_models as sk
 
@@ -48,6 +49,7 @@ ND_HIST = ND_WK + ek.N_WK  # nominal history, ek.N_HIST x ek.N_HV row-major
 N_ND = ND_HIST + ek.N_HIST * ek.N_HV
 
 
+@deep_compile
 @njit(cache=True, nogil=True, _nrt=False)
 def nav_init(x0, key, sp, ep, nd):  # pragma: no cover - compiled
     """Start the sensors and the filter at the true initial state ``x0`` (13)."""
@@ -62,6 +64,7 @@ def nav_init(x0, key, sp, ep, nd):  # pragma: no cover - compiled
         nd[ND_XPREV + j] = x0[j]
 
 
+@deep_compile
 @njit(cache=True, nogil=True, _nrt=False)
 def nav_step(i, x_now, vc, key, sp, ep, nd):  # pragma: no cover - compiled
     """Grid step ``i`` (>= 1): sensors, then the filter; ``nd[ND_XHAT:ND_XHAT + 13]`` the estimate.
@@ -137,6 +140,7 @@ def nav_log(nd, out):  # pragma: no cover - compiled
         out[L_STD + j] = math.sqrt(max(nd[ND_P + j * (ek.N_ERR + 1)], 0.0))
 
 
+@deep_compile
 @njit(cache=True, nogil=True)
 def replay(X, vc, key, sp, ep, stride, err_log, var_log, nees_log, xhat_log):  # pragma: no cover - compiled
     """Run the navigation stage along the true trajectory ``X`` (n, 13), one row per ``sp[S_DT]``.
@@ -168,6 +172,7 @@ def replay(X, vc, key, sp, ep, stride, err_log, var_log, nees_log, xhat_log):  #
                 xhat_log[r, j] = nd[ND_XHAT + j]
 
 
+@deep_compile
 @njit(cache=True, parallel=True)
 def replay_batch(X, vc, KEYS, SP, EP, stride, ERR, VAR, NEES, XHAT):  # pragma: no cover - compiled
     """:func:`replay` for each key (and its own sensor/filter parameters ``SP[r]``, ``EP[r]``)."""

@@ -38,6 +38,7 @@ import math
 import numpy as np
 from numba import njit
 
+from auvkit._frame_stack import deep_compile
 from auvkit.core import layout as L
 from auvkit.core.allocation_kernels import box_qp
 from auvkit.core.dynamics import N_SCRATCH, plant_rhs_current
@@ -377,6 +378,7 @@ def propeller_rate_for(sp, i, va, thrust):  # pragma: no cover - compiled
     return (-b + math.sqrt(b * b + 4.0 * kt0 * c)) / (2.0 * kt0)
 
 
+@deep_compile
 @njit(cache=True)
 def surfaces_allocate(nur, sp, tau_cmd, cmd, u, shortfall):  # pragma: no cover - compiled
     """Commands for fins, propellers and thrusters from the commanded wrench ``tau_cmd``.
@@ -536,6 +538,7 @@ def rk4_surface_step(x, pos, cmd, p, sp, dt, x_out, pos_out, k, kp, s, nur, tau)
     quat_normalize(x_out[3:7])
 
 
+@deep_compile
 @njit(cache=True, error_model="numpy")
 def rk4_surface_open_loop(x0, pos0, cmds, p, sp, dt, x_out, pos_out):  # pragma: no cover - compiled
     """Integrate the fin-steered plant under piecewise-constant commands ``cmds`` (n, m).

@@ -33,6 +33,8 @@ import math
 
 from numba import njit
 
+from auvkit._frame_stack import deep_compile
+
 N_OUT = 19
 O_P = 0
 O_V = 3
@@ -206,6 +208,7 @@ def traj_eval(tp, off, t, out, o):  # pragma: no cover - compiled
             out[o + i] = math.nan
 
 
+@deep_compile
 @njit(cache=True)
 def traj_eval_many(tp, off, ts, out):  # pragma: no cover - compiled
     """:func:`traj_eval` at each time of ``ts`` into the rows of ``out`` (n, N_OUT)."""

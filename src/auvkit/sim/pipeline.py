@@ -136,9 +136,10 @@ class Pipeline:
         z_end = np.zeros(nz)
         d = state.d.copy()
         cp = (state.cp if state.cp is not None else self.cp).copy()
-        acp, ap, gp, sp, navp, ep = cl.optional_stages(self.ks, cp, self.ap, self.gp, self.sp, self.ep)
+        stages = cl.optional_stages(self.ks, cp, self.ap, self.gp, self.sp, self.ep)
+        acp, pcp, ap, gp, sp, navp, ep = stages
         n_valid = cl.run_pipeline(
-            self.ks, state.z, self.p, cp, acp, ap, self.up, self.wp, gp, sp, navp, ep, d,
+            self.ks, state.z, self.p, cp, acp, pcp, ap, self.up, self.wp, gp, sp, navp, ep, d,
             np.uint64(self.key), int(state.step), float(state.t), float(dt), n_steps, bool(sampled), stride,
             float(max_speed), float(max_rate), z_log, tc, ta, f, sig, g, y, z_end,
         )

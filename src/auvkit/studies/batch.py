@@ -252,11 +252,11 @@ def run_batch(
             TC_LOG=TC, TA_LOG=TA, Z_END=Z_END, N_VALID=NV, parallel=parallel,
         )
     else:
-        ACP, AP_, _, SP, NAVP, EP_ = cl.optional_stages(KS, CP, AP, None, NOISE, EP)
+        ACP, PCP, AP_, _, SP, NAVP, EP_ = cl.optional_stages(KS, CP, AP, None, NOISE, EP)
         run_rows(
-            KS, Z0, P, CP, ACP, AP_, UP, np.zeros((1, 3)), None, SP, NAVP, EP_, D, KEYS, float(t0), float(dt),
-            n_steps, bool(sampled), stride, float(max_speed), float(max_rate), Z_LOG, TC, TA, F, SIG, G, Y,
-            Z_END, NV, threads=None if parallel else 1,
+            KS, Z0, P, CP, ACP, PCP, AP_, UP, np.zeros((1, 3)), None, SP, NAVP, EP_, D, KEYS, float(t0),
+            float(dt), n_steps, bool(sampled), stride, float(max_speed), float(max_rate), Z_LOG, TC, TA, F,
+            SIG, G, Y, Z_END, NV, threads=None if parallel else 1,
         )
     return BatchResult(
         t=t,
