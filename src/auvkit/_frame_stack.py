@@ -32,12 +32,22 @@ _deep: Callable[..., Any] | None = None
 F = TypeVar("F")
 
 
+def _deep_call(fn: Callable[..., Any], args: tuple[Any, ...], kws: dict[str, Any]) -> Any:
+    return fn(*args, **kws)
+
+
 def _make() -> Callable[..., Any]:
-    names = "=".join(f"_v{i}" for i in range(_N_LOCALS))
-    src = f"def _deep_call(fn, args, kws):\n    {names} = None\n    return fn(*args, **kws)\n"
-    ns: dict[str, Any] = {}
-    exec(compile(src, "<auvkit deep frame>", "exec"), ns)  # made once per process, ~0.15 s
-    return ns["_deep_call"]  # type: ignore[no-any-return]
+    """:func:`_deep_call` with ``_N_LOCALS`` unused local variables (a frame of ~560 KB).
+
+    Made by replacing the code object's local names (public ``CodeType.replace``): ~20 ms,
+    where compiling the source of such a function takes ~150 ms.
+    """
+    import types
+
+    code = _deep_call.__code__
+    names = code.co_varnames + tuple(f"_v{i}" for i in range(_N_LOCALS))
+    big = code.replace(co_varnames=names, co_nlocals=len(names))
+    return types.FunctionType(big, _deep_call.__globals__, "_deep_call")
 
 
 def deep_call(fn: Callable[..., Any], *args: Any, **kws: Any) -> Any:
