@@ -179,8 +179,9 @@ def is_warm() -> bool:
 def ensure_warm(jobs: int | None = None, quiet: bool = False) -> bool:
     """Warm the cache when it is cold, saying so in one line on stderr; True if it compiled.
 
-    For commands that use most kernels (``auvkit reproduce``): the groups compile in
-    ``jobs`` processes at once (both cores) instead of one after the other in this process.
+    For commands that use most kernels (``auvkit reproduce --jobs 1``; with more jobs its
+    workers compile what they need themselves): the groups compile in ``jobs`` processes at
+    once (both cores) instead of one after the other in this process.
     Does nothing when the cache is warm or cannot be written (the kernels then compile
     where they are first used, as always).
     """
@@ -209,9 +210,10 @@ def ensure_warm(jobs: int | None = None, quiet: bool = False) -> bool:
     return True
 
 
-#: how long a complete cold warm-up takes in one process (s): 220 s in two processes on a quiet
-#: 2-core 2.0 GHz Xeon (the clean-clone CI run of 2026-12-16, ``auvkit warmup``)
-_ESTIMATE_S = 440.0
+#: how long a complete cold warm-up takes in one process (s): 56 s in two processes on a quiet
+#: 2-core AMD EPYC (Zen 3) on 2026-12-21 (``auvkit warmup``, after the pruned stages and the
+#: deep frame of docs/architecture.md)
+_ESTIMATE_S = 110.0
 
 
 def run_step(name: str) -> float:

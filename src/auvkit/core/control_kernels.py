@@ -4,8 +4,10 @@ A compiled controller is three functions of ``(t, z, cp)`` where ``z = [x (13), 
 holds the plant state and the controller's own states and ``cp`` its flat parameters:
 ``output`` writes the commanded wrench, ``derivative`` the controller-state rates (integrated
 with the plant in the same RK4 step) and ``signals`` any logged values. Numba cannot cache
-functions that take other functions as arguments, so the closed loop dispatches on ``kind``;
-a new compiled controller adds its kind here.
+functions that take other functions as arguments, so the closed loop
+(:mod:`auvkit.core.closed_loop`) dispatches on ``kind``: the adaptive controller's parameters
+arrive as ``acp``, the others' as ``pcp`` (None when unused, so that numba does not compile
+what a run does not use); a new compiled controller adds its kind here and its branch there.
 
 Kinds:
   0  CONSTANT  tau = cp[0:6]                                  (no states, no signals)
@@ -19,7 +21,6 @@ import math
 
 from numba import njit
 
-from auvkit.core.adaptive_kernels import adaptive_derivative, adaptive_output, adaptive_signals
 from auvkit.core.dynamics import generalized_forces  # noqa: F401  (re-exported for kernels)
 
 CONSTANT = 0
@@ -94,38 +95,3 @@ def pd_output(z, cp, tau, s):  # pragma: no cover - compiled
         tau[3] -= (yg * fg2 - zg * fg1) + (yb * fb2 - zb * fb1)
         tau[4] -= (zg * fg0 - xg * fg2) + (zb * fb0 - xb * fb2)
         tau[5] -= (xg * fg1 - yg * fg0) + (xb * fb1 - yb * fb0)
-
-
-@njit(cache=True, inline="always", _nrt=False)
-def control_output(kind, t, z, cp, tau, s):  # pragma: no cover - compiled
-    """Commanded wrench of controller ``kind`` into ``tau`` (6)."""
-    if kind == CONSTANT:
-        for i in range(6):
-            tau[i] = cp[i]
-    elif kind == PD:
-        pd_output(z, cp, tau, s)
-    elif kind == ADAPTIVE:
-        adaptive_output(t, z, cp, tau)
-    else:
-        for i in range(6):
-            tau[i] = float("nan")
-
-
-@njit(cache=True, inline="always", _nrt=False)
-def control_derivative(kind, t, z, cp, dxc, s):  # pragma: no cover - compiled
-    """Rates of the controller states (none for CONSTANT and PD)."""
-    if kind == ADAPTIVE:
-        adaptive_derivative(t, z, cp, dxc)
-        return
-    for i in range(dxc.shape[0]):
-        dxc[i] = 0.0
-
-
-@njit(cache=True, inline="always", _nrt=False)
-def control_signals(kind, t, z, cp, out, s):  # pragma: no cover - compiled
-    """Logged signals of controller ``kind`` into ``out``."""
-    if kind == ADAPTIVE:
-        adaptive_signals(t, z, cp, out)
-        return
-    for i in range(out.shape[0]):
-        out[i] = 0.0
