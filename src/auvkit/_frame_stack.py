@@ -51,10 +51,17 @@ def _make() -> Callable[..., Any]:
 
 
 def deep_call(fn: Callable[..., Any], *args: Any, **kws: Any) -> Any:
-    """``fn(*args, **kws)`` called from a frame that owns a 1 MiB frame-stack chunk."""
+    """``fn(*args, **kws)`` called from a frame that owns a 1 MiB frame-stack chunk.
+
+    Where the deep frame cannot be made (an interpreter whose code objects do not take the
+    replacement), ``fn`` is called directly: the same result, only without the saving.
+    """
     global _deep
     if _deep is None:
-        _deep = _make()
+        try:
+            _deep = _make()
+        except (TypeError, ValueError, AttributeError):
+            _deep = _deep_call
     return _deep(fn, args, kws)
 
 

@@ -3,17 +3,18 @@
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 
 _CLI = "from auvkit.cli.main import main; main()"
 
 
-def _reproduce(out, *args):
+def _reproduce(out, *args, env=None):
     return subprocess.run(
         [sys.executable, "-c", _CLI, "reproduce", "--out", str(out), "-q", "--only", "damping",
          "--only", "allocation", *args],
-        capture_output=True, text=True, timeout=600,
+        capture_output=True, text=True, timeout=600, env=env,
     )
 
 
@@ -40,3 +41,17 @@ def test_negative_jobs_is_one_line_and_writes_nothing(tmp_path):
     lines = [ln for ln in res.stderr.splitlines() if ln.strip()]
     assert len(lines) == 1 and "--jobs" in lines[0] and "Traceback" not in res.stderr
     assert not (tmp_path / "out").exists()
+
+
+def test_a_cold_cache_is_said_once_for_all_workers(tmp_path):
+    env = dict(os.environ, AUVKIT_CACHE_DIR=str(tmp_path / "empty-cache"))
+    env.pop("AUVKIT_QUIET_COMPILE", None)
+    res = _reproduce(tmp_path / "out", "--jobs", "2", env=env)
+    assert res.returncode == 0, res.stderr[-800:]
+    said = [ln for ln in res.stderr.splitlines() if ln.startswith("auvkit: compiling")]
+    assert len(said) == 1 and "worker processes" in said[0], res.stderr
+    # control: the same cold run told to be quiet says nothing (the count sees the notices)
+    quiet = _reproduce(tmp_path / "out2", "--jobs", "2", env=dict(
+        env, AUVKIT_CACHE_DIR=str(tmp_path / "empty-cache-2"), AUVKIT_QUIET_COMPILE="1"))
+    assert quiet.returncode == 0
+    assert not [ln for ln in quiet.stderr.splitlines() if ln.startswith("auvkit: compiling")]

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import platform
 import re
 import time
@@ -64,8 +65,6 @@ def _git_commit() -> str:
 
 
 def _machine() -> dict[str, Any]:
-    import os
-
     import numpy as np
 
     return {
@@ -138,13 +137,28 @@ def _experiments(names: list[str], out: Path, fmt: str, jobs: int, progress: Any
     import queue as queue_mod
     from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
+    from auvkit.warmup import is_warm
+
+    if not is_warm() and not os.environ.get("AUVKIT_QUIET_COMPILE"):
+        # one line for the whole run, instead of each worker's line for each group it compiles
+        err_console.print(
+            f"auvkit: compiling the kernels as the experiments first need them, in {jobs} worker "
+            "processes (first run only, about a minute on 2 cores)...", highlight=False, soft_wrap=True,
+        )
     ctx = multiprocessing.get_context("spawn")  # no fork of a process with numba's threads
     q = ctx.Queue()
-    with ProcessPoolExecutor(jobs, mp_context=ctx, initializer=_worker_init, initargs=(q,)) as pool:
-        # the list runs from the quick computations to the studies: the longest first balances
-        # the workers best, so submit from the end (each is handed over in the list's order)
-        by_name = {name: pool.submit(_run_experiment, name, out, fmt) for name in reversed(names)}
-        futures = [by_name[name] for name in names]
+    quiet_before = os.environ.get("AUVKIT_QUIET_COMPILE")
+    os.environ["AUVKIT_QUIET_COMPILE"] = "1"  # inherited by the workers, which start below
+    try:
+        pool = ProcessPoolExecutor(jobs, mp_context=ctx, initializer=_worker_init, initargs=(q,))
+        futures_started = _start(pool, names, out, fmt)
+    finally:
+        if quiet_before is None:
+            os.environ.pop("AUVKIT_QUIET_COMPILE", None)
+        else:
+            os.environ["AUVKIT_QUIET_COMPILE"] = quiet_before
+    with pool:
+        futures = futures_started
         pending = set(futures)
         nxt = 0
         while nxt < len(futures):
@@ -161,10 +175,19 @@ def _experiments(names: list[str], out: Path, fmt: str, jobs: int, progress: Any
                 nxt += 1
 
 
+def _start(pool: Any, names: list[str], out: Path, fmt: str) -> list[Any]:
+    """Submit every experiment; return their futures in the order of ``names``.
+
+    The list runs from the quick computations to the studies: the longest first balances the
+    workers best, so they are submitted from the end (and handed over in the list's order).
+    ``ProcessPoolExecutor`` starts its worker processes on these submissions.
+    """
+    by_name = {name: pool.submit(_run_experiment, name, out, fmt) for name in reversed(names)}
+    return [by_name[name] for name in names]
+
+
 def reproduction_jobs(n_experiments: int) -> int:
     """Worker processes for ``n_experiments`` experiments: one per core, at most one per experiment."""
-    import os
-
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
     return max(1, min(cores, n_experiments))
 
