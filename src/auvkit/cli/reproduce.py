@@ -151,14 +151,13 @@ def _experiments(names: list[str], out: Path, fmt: str, jobs: int, progress: Any
     os.environ["AUVKIT_QUIET_COMPILE"] = "1"  # inherited by the workers, which start below
     try:
         pool = ProcessPoolExecutor(jobs, mp_context=ctx, initializer=_worker_init, initargs=(q,))
-        futures_started = _start(pool, names, out, fmt)
+        futures = _start(pool, names, out, fmt)
     finally:
         if quiet_before is None:
             os.environ.pop("AUVKIT_QUIET_COMPILE", None)
         else:
             os.environ["AUVKIT_QUIET_COMPILE"] = quiet_before
     with pool:
-        futures = futures_started
         pending = set(futures)
         nxt = 0
         while nxt < len(futures):

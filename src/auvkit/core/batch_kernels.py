@@ -96,5 +96,4 @@ def run_rows(*args, threads=None):  # type: ignore[no-untyped-def]
         batch_serial(*[a[lo:hi] if row else a for a, row in zip(args, per_row, strict=True)])
 
     with ThreadPoolExecutor(min(threads, -(-n // size))) as pool:
-        for _ in pool.map(one, range(0, n, size)):
-            pass
+        list(pool.map(one, range(0, n, size)))  # consumed, so that a thread's error is raised here
