@@ -22,9 +22,11 @@ import os
 import sys
 import threading
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from typing import Any
 
-__all__ = ["GROUPS", "install", "log"]
+__all__ = ["GROUPS", "compiling", "install", "log"]
 
 #: module of the outermost compiled function -> (what is compiled, about how long, s): the
 #: figures a machine says before it has measured its own (see :func:`measured`). The closed loop:
@@ -85,8 +87,11 @@ def record(what: str, seconds: float) -> None:
 
 
 def _save() -> None:
-    """At exit: this process's compile times per group into :data:`TIMES_FILE` (best effort)."""
-    if not log:
+    """At exit: this process's compile times per group into :data:`TIMES_FILE` (best effort).
+
+    Not in a compile helper (:mod:`auvkit._parallel_compile`): its parent times the whole.
+    """
+    if not log or os.environ.get("AUVKIT_COMPILE_HELPER"):
         return
     totals: dict[str, float] = {}
     for what, seconds in log:
@@ -139,6 +144,49 @@ def _module_of(event: Any) -> str:
         return ""
 
 
+def _begin(module: str) -> None:
+    """An outermost compilation of ``module``'s group starts: say so once (see the module doc)."""
+    what, seconds = _group(module)
+    if what not in _said and not os.environ.get("AUVKIT_QUIET_COMPILE"):
+        _said.add(what)
+        print(f"auvkit: compiling {what} (first run only, {_estimate(what, seconds)})...",
+              file=sys.stderr, flush=True)
+
+
+def _end(module: str, t0: float) -> None:
+    log.append((_group(module)[0], time.perf_counter() - t0))
+    global _saver_registered
+    if not _saver_registered:
+        import atexit
+
+        _saver_registered = True
+        atexit.register(_save)
+
+
+@contextmanager
+def compiling(module: str) -> Iterator[None]:
+    """Say and time what is compiled inside as one outermost compilation of ``module``'s group.
+
+    For work that compiles several kernels one after another for one entry point (the split of
+    :mod:`auvkit._parallel_compile`): one notice, one measured time, none for the kernels inside.
+    """
+    install()
+    stack = getattr(_local, "stack", None)
+    if stack is None:
+        stack = _local.stack = []
+    outer = not stack
+    stack.append((False, module, time.perf_counter()))
+    t0 = time.perf_counter()
+    if outer:
+        _begin(module)
+    try:
+        yield
+    finally:
+        stack.pop()
+        if outer:
+            _end(module, t0)
+
+
 def _listener_class() -> type:
     from numba.core import event as ev
 
@@ -153,11 +201,7 @@ def _listener_class() -> type:
             outer = not stack and module.startswith("auvkit.")
             stack.append((outer, module, time.perf_counter()))
             if outer:
-                what, seconds = _group(module)
-                if what not in _said and not os.environ.get("AUVKIT_QUIET_COMPILE"):
-                    _said.add(what)
-                    print(f"auvkit: compiling {what} (first run only, {_estimate(what, seconds)})...",
-                          file=sys.stderr, flush=True)
+                _begin(module)
 
         def on_end(self, event: Any) -> None:
             stack = getattr(_local, "stack", None)
@@ -165,13 +209,7 @@ def _listener_class() -> type:
                 return
             outer, module, t0 = stack.pop()
             if outer:
-                log.append((_group(module)[0], time.perf_counter() - t0))
-                global _saver_registered
-                if not _saver_registered:
-                    import atexit
-
-                    _saver_registered = True
-                    atexit.register(_save)
+                _end(module, t0)
 
     return CompileNotice
 

@@ -33,7 +33,7 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-__all__ = ["cache_folder", "cache_key", "configure", "configured_folder", "preferred_folder"]
+__all__ = ["cache_folder", "cache_key", "configure", "configured_folder", "pin_folder", "preferred_folder"]
 
 _ROOT = Path(__file__).resolve().parent
 
@@ -109,6 +109,13 @@ def cache_folder() -> Path | None:
                 print(f"auvkit: cannot write the kernel cache {want}; {tail}", file=sys.stderr)
             _state["folder"] = alt if ok else False
     return _state["folder"] or None
+
+
+def pin_folder(folder: str | Path) -> None:
+    """Use ``folder`` itself for the kernels (a helper process given its parent's folder)."""
+    path = Path(folder)
+    if _writable(path):
+        _state["folder"] = path
 
 
 def configured_folder() -> Path | None:

@@ -224,8 +224,13 @@ def run_step(name: str) -> float:
     return time.perf_counter() - t0
 
 
-def _child(name: str) -> subprocess.Popen[str]:
+def _child(name: str, share_cores: bool) -> subprocess.Popen[str]:
+    """A process compiling step ``name``; ``share_cores``: others run beside it (no compile helper)."""
+    from auvkit import _parallel_compile
+
     env = dict(os.environ, AUVKIT_QUIET_COMPILE="1")
+    if share_cores:
+        env[_parallel_compile.ENV] = "0"  # the steps running side by side already use the cores
     code = f"from auvkit.warmup import run_step; print(run_step({name!r}))"
     return subprocess.Popen(
         [sys.executable, "-c", code], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
@@ -259,7 +264,7 @@ def warmup(jobs: int = 2, steps: list[str] | None = None, stream: TextIO | None 
         while pending or running:
             while pending and len(running) < max(1, jobs):
                 n = pending.pop(0)
-                running[n] = (_child(n), time.perf_counter())
+                running[n] = (_child(n, jobs > 1), time.perf_counter())
             time.sleep(0.05)
             for n, (proc, t0) in list(running.items()):
                 if proc.poll() is None:

@@ -189,7 +189,8 @@ import auvkit.core.control_kernels, auvkit.core.actuator_kernels, auvkit.core.cl
 bad = sorted(m for m in sys.modules
              if m.split(".")[0] in ("matplotlib", "pydantic", "typer", "rich")
              or m.startswith("auvkit.") and not m.startswith("auvkit.core")
-             and m not in ("auvkit._numba_cache", "auvkit._compile_notice", "auvkit._frame_stack"))
+             and m not in ("auvkit._numba_cache", "auvkit._compile_notice", "auvkit._frame_stack",
+                           "auvkit._parallel_compile"))
 print(";".join(bad))
 """
 

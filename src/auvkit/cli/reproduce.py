@@ -147,16 +147,22 @@ def _experiments(names: list[str], out: Path, fmt: str, jobs: int, progress: Any
         )
     ctx = multiprocessing.get_context("spawn")  # no fork of a process with numba's threads
     q = ctx.Queue()
-    quiet_before = os.environ.get("AUVKIT_QUIET_COMPILE")
-    os.environ["AUVKIT_QUIET_COMPILE"] = "1"  # inherited by the workers, which start below
+    from auvkit import _parallel_compile
+
+    # inherited by the workers, which start below: one notice from here, and no compile helpers
+    # (the workers side by side already use the cores)
+    inherited = {"AUVKIT_QUIET_COMPILE": "1", _parallel_compile.ENV: "0"}
+    before = {k: os.environ.get(k) for k in inherited}
+    os.environ.update(inherited)
     try:
         pool = ProcessPoolExecutor(jobs, mp_context=ctx, initializer=_worker_init, initargs=(q,))
         futures = _start(pool, names, out, fmt)
     finally:
-        if quiet_before is None:
-            os.environ.pop("AUVKIT_QUIET_COMPILE", None)
-        else:
-            os.environ["AUVKIT_QUIET_COMPILE"] = quiet_before
+        for k, v in before.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
     with pool:
         pending = set(futures)
         nxt = 0

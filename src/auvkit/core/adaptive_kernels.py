@@ -507,18 +507,21 @@ def _evaluate(t, z, cp, w):  # pragma: no cover - compiled
 
 
 @njit(cache=True, inline="always", _nrt=False)
+def _evaluated(t, z, cp, w):  # pragma: no cover - compiled
+    """True when the workspace at ``w`` holds the evaluation at exactly ``(t, z)``."""
+    if cp[w + W_VALID] != 1.0 or cp[w + W_T] != t:
+        return False
+    for j in range(int(cp[H_NZ])):
+        if cp[w + W_Z + j] != z[j]:
+            return False
+    return True
+
+
+@njit(cache=True, inline="always", _nrt=False)
 def _ensure(t, z, cp):  # pragma: no cover - compiled
     w = int(cp[H_WORK])
-    if cp[w + W_VALID] == 1.0 and cp[w + W_T] == t:
-        nz = int(cp[H_NZ])
-        same = True
-        for j in range(nz):
-            if cp[w + W_Z + j] != z[j]:
-                same = False
-                break
-        if same:
-            return w
-    _evaluate(t, z, cp, w)
+    if not _evaluated(t, z, cp, w):
+        _evaluate(t, z, cp, w)
     return w
 
 
@@ -550,10 +553,19 @@ def adaptive_derivative(t, z, cp, dxc):  # pragma: no cover - compiled
         dxc[k] = cp[o + k]
 
 
-@njit(cache=True, inline="always", _nrt=False)
+@njit(cache=True, nogil=True, _nrt=False)
 def adaptive_signals(t, z, cp, out):  # pragma: no cover - compiled
-    """V = 1/2 s^T M s + 1/2 theta~^T Gamma^-1 theta~ (eq. 26), V1, V2 and error norms."""
-    w = _ensure(t, z, cp)
+    """V = 1/2 s^T M s + 1/2 theta~^T Gamma^-1 theta~ (eq. 26), V1, V2 and error norms.
+
+    Reads the evaluation that :func:`adaptive_output` made at the same ``(t, z)`` (the pipeline
+    logs the signals right after a grid point's first stage); NaN when there is none. It calls
+    no other kernel, so it compiles on its own (docs/architecture.md, "Two cores").
+    """
+    w = int(cp[H_WORK])
+    if not _evaluated(t, z, cp, w):
+        for j in range(out.shape[0]):
+            out[j] = np.nan
+        return
     ndof = int(cp[H_NDOF])
     npar = int(cp[H_NPAR])
     v1 = 0.0

@@ -17,7 +17,8 @@ from numba import njit, types
 from numba.extending import overload
 
 from auvkit._frame_stack import deep_compile
-from auvkit.core.closed_loop import run_pipeline
+from auvkit._parallel_compile import cold_split
+from auvkit.core.closed_loop import cold_plan, run_pipeline
 
 __all__ = ["batch_serial", "row_of", "run_rows"]
 
@@ -48,6 +49,28 @@ def _row(
     )
 
 
+def _row_type(A):
+    """numba's type of ``A[r]`` (None stays None)."""
+    if isinstance(A, types.NoneType):
+        return A
+    if isinstance(A, types.Array):
+        if A.ndim == 1:
+            return A.dtype
+        return A.copy(ndim=A.ndim - 1, layout="C" if A.layout == "C" else "A")
+    return None
+
+
+def batch_plan(argtypes):
+    """:func:`auvkit.core.closed_loop.cold_plan` for the pipeline that :func:`_row` calls."""
+    KS, Z0, P, CP, ACP, PCP, AP, UP, WP, GP, SP, NAVP, EP, D, KEYS = argtypes[:15]
+    row = [_row_type(A) for A in (KS, Z0, P, CP, ACP, PCP, AP, UP)]
+    rest = [WP, GP, _row_type(SP), _row_type(NAVP), EP, _row_type(D), _row_type(KEYS), types.int64]
+    if any(t is None for t in row + rest):
+        return []
+    return cold_plan(tuple(row + rest) + tuple(argtypes[15:22]))  # t0 ... max_rate as given
+
+
+@cold_split(batch_plan)
 @deep_compile
 @njit(cache=True, nogil=True)
 def batch_serial(

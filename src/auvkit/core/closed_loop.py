@@ -46,6 +46,7 @@ import numpy as np
 from numba import njit
 
 from auvkit._frame_stack import deep_compile
+from auvkit._parallel_compile import Job, cold_split
 from auvkit.core import control_kernels as ck
 from auvkit.core import guidance_kernels as gk
 from auvkit.core import layout as L
@@ -54,7 +55,8 @@ from auvkit.core import ocean_kernels as ok
 from auvkit.core import sensor_kernels as sk
 from auvkit.core import thruster_dynamics as td
 from auvkit.core.actuator_kernels import IDEAL, SURFACES, actuate
-from auvkit.core.adaptive_kernels import adaptive_derivative, adaptive_output, adaptive_signals
+from auvkit.core.adaptive_kernels import _evaluate, adaptive_derivative, adaptive_output, adaptive_signals
+from auvkit.core.allocation_kernels import allocate
 from auvkit.core.dynamics import N_SCRATCH, plant_rhs, plant_rhs_current, state_is_sane
 from auvkit.core.kinematics import quat_normalize, quat_to_euler
 from auvkit.core.random import noise_sample
@@ -106,7 +108,7 @@ def _ideal(tc, ta, ff):  # pragma: no cover - compiled
         ff[j] = 0.0
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, inline="always")
 def stage_rhs(
     t, z, zm, noisy, p, kc, pcp, acp, ka, ap, ku, up, nc, cur, vc, ac, zdot, zdot_c, zdot_a, tc, fc, ta, ff,
     s, hold,
@@ -171,6 +173,48 @@ def _measure_at(sk_kind, key, step, z, sp, navp, nk, zm, vc, nd):  # pragma: no 
             nav.nav_sample(step, z, vc, key, navp, nd, zm, sk_kind == sk.NAV)
 
 
+#: cold compile times of the callees :func:`cold_plan` names (s), each compiled alone in a fresh
+#: process on a 2-core AMD EPYC (Zen 3), 2026-12-21; used only to balance the two processes
+_COLD_S = {"plant": 3.3, "adaptive": 6.1, "navigation": 22.3, "allocation": 5.8, "surfaces": 6.8,
+           "lag": 1.0, "signals": 0.6, "loop": 0.45}
+
+
+def cold_plan(argtypes):
+    """The heavy kernels the pipeline calls for ``argtypes`` (its numba argument types), as jobs.
+
+    For :func:`auvkit._parallel_compile.cold_split`: each with the argument types
+    :func:`stage_rhs` and :func:`_measure_at` pass it (the pipeline's own work arrays are 1-D C
+    float64 arrays, its time float64, its flags booleans). A wrong type here costs only time
+    (the callee is then compiled again for the right one); the test holds it to what numba uses.
+    """
+    from numba import types as T
+
+    (ks, z0, p, cp, acp, pcp, ap, up, wp, gp, sp, navp, ep, d, key, step0) = argtypes[:16]
+    max_speed, max_rate = argtypes[21:23]
+    Z = T.Array(T.float64, 1, "C")
+    f, b, i = T.float64, T.boolean, T.int64
+    jobs = [Job(((plant_rhs_current, (Z, Z, p, f, f, f, f, f, f, Z, Z)), (plant_rhs, (Z, Z, p, Z, Z))),
+                _COLD_S["plant"])]
+    if not isinstance(acp, T.NoneType):
+        jobs.append(Job(((_evaluate, (f, Z, acp, i)),), _COLD_S["adaptive"]))
+        jobs.append(Job(((adaptive_signals, (f, Z, acp, Z)),), _COLD_S["signals"]))
+    # the loop's own small callees; the sensor stage with the navigation stage it calls
+    loop = [(quat_normalize, (Z,)), (state_is_sane, (Z, max_speed, max_rate))]
+    nd = d.copy(layout="C" if d.layout == "C" else "A") if isinstance(d, T.Array) and d.ndim == 1 else None
+    measure = (_measure_at, (ks.dtype, key, i, Z, sp, navp, Z, Z, Z, nd)) if nd is not None else None
+    if not isinstance(navp, T.NoneType) and step0 == i and measure is not None:
+        jobs.append(Job(((nav.nav_sample, (i, Z, Z, key, navp, nd, Z, b)), measure), _COLD_S["navigation"]))
+    elif measure is not None and step0 == i:
+        loop.append(measure)
+    jobs.append(Job(tuple(loop), _COLD_S["loop"]))
+    if not isinstance(ap, T.NoneType):
+        jobs.append(Job(((allocate, (f, ap, b, Z, Z, Z)),), _COLD_S["allocation"]))
+        jobs.append(Job(((surfaces_stage, (Z, Z, f, f, f, ap, Z, Z, Z, Z)),), _COLD_S["surfaces"]))
+        jobs.append(Job(((td.lag_apply, (f, Z, up, ap, Z, Z, Z, Z)),), _COLD_S["lag"]))
+    return jobs
+
+
+@cold_split(cold_plan)
 @deep_compile
 @njit(cache=True, nogil=True)
 def run_pipeline(
@@ -262,8 +306,6 @@ def run_pipeline(
     gs = d[D_GUIDANCE : D_GUIDANCE + gk.N_GS]
     od = d[D_OCEAN : D_OCEAN + N_D_OCEAN]
     k0, k1, k2, k3 = k[0], k[1], k[2], k[3]
-    k0c, k1c, k2c, k3c = k0[nx : nx + nc], k1[nx : nx + nc], k2[nx : nx + nc], k3[nx : nx + nc]
-    k0a, k1a, k2a, k3a = k0[nx + nc :], k1[nx + nc :], k2[nx + nc :], k3[nx + nc :]
     noisy = kss == sk.NOISY or kss == sk.NAV
     umin = 0.0
     if gp is not None:
@@ -277,120 +319,103 @@ def run_pipeline(
     h6 = dt / 6.0
     for j in range(nz):
         z[j] = z0[j]
+    done = False
     for i in range(n_steps + 1):
         t = t0 + i * dt
         step = step0 + i
-        # sampled stages at the grid point: ocean process, sensors, guidance
-        if ep is not None:
-            if cur:
-                ok.ocean_sample(ep, od, key, step, t, dt)
-                ok.ocean_at(ep, od, t, dt, z, vc, ac)
-        _measure_at(kss, key, step, z, sp, navp, nk, zm, vc, nd)
-        if gp is not None:
-            if kg != gk.G_NONE:
-                if not noisy:
-                    for j in range(7):
-                        zm[j] = z[j]
-                quat_to_euler(zm_q, eul)
-                if kg == gk.G_LOS:
-                    gk.los_step(zm_p, eul, wp, gp, gs, g)
-                else:
-                    gk.waypoint_step(zm_p, eul, wp, gp, gs, g)
-                gk.reference_from_guidance(zm_p, g, cp, ref_at)
-                if umin > 0.0:
-                    gk.surge_floor(zm_q, g, umin, cp, ref_at)
-        stage_rhs(
-            t, z, zm, noisy, p, kc, pcp, acp, ka, ap, ku, up, nc, cur, vc, ac, k0, k0c, k0a, tc, fc, ta, ff,
-            s, np.bool_(False),
-        )
-        logged = i % stride == 0
-        bad = not state_is_sane(z, max_speed, max_rate)
-        for j in range(6):
-            if not np.isfinite(tc[j]) or not np.isfinite(ta[j]):
-                bad = True
-        if logged or bad or i == n_steps:
-            r = i // stride
-            if not logged:
-                r += 1  # the final or bad point follows the last logged row
-            if r < z_log.shape[0]:
-                for j in range(nz):
-                    z_log[r, j] = z[j]
-                for j in range(6):
-                    tc_log[r, j] = tc[j]
-                    ta_log[r, j] = ta[j]
-                for j in range(nf):
-                    f_log[r, j] = ff[j]
-                if nsig > 0:
-                    for j in range(nsig):
-                        sig[j] = 0.0  # CONSTANT and PD log no signals
-                    if acp is not None:
-                        if noisy:
-                            adaptive_signals(t, zm, acp, sig)
+        # the four RK4 stages through one call of stage_rhs (compiled once, inlined: one copy of
+        # its code). Stage 0 is the grid point: the sampled stages, then the logs; stages 1-3
+        # evaluate at z + c k_{st-1}, c = dt/2, dt/2, dt.
+        for st in range(4):
+            zs = z
+            ts = t
+            hold = np.bool_(False)
+            if st == 0:
+                # sampled stages at the grid point: ocean process, sensors, guidance
+                if ep is not None:
+                    if cur:
+                        ok.ocean_sample(ep, od, key, step, t, dt)
+                        ok.ocean_at(ep, od, t, dt, z, vc, ac)
+                _measure_at(kss, key, step, z, sp, navp, nk, zm, vc, nd)
+                if gp is not None:
+                    if kg != gk.G_NONE:
+                        if not noisy:
+                            for j in range(7):
+                                zm[j] = z[j]
+                        quat_to_euler(zm_q, eul)
+                        if kg == gk.G_LOS:
+                            gk.los_step(zm_p, eul, wp, gp, gs, g)
                         else:
-                            adaptive_signals(t, z, acp, sig)
-                    for j in range(nsig):
-                        sig_log[r, j] = sig[j]
-                if ng > 0:
-                    for j in range(gk.N_OUT):
-                        g_log[r, j] = g[j]
-                    g_log[r, gk.N_OUT] = gs[gk.S_REACHED]
-                if y_oc >= 0:
-                    for j in range(3):
-                        y_log[r, y_oc + j] = vc[j]
-                if navp is not None:
-                    if y_nav >= 0:
-                        nav.nav_log(nd, y_log[r, y_nav : y_nav + nav.N_LOG])
-        if bad:
-            for j in range(nz):
-                z_end[j] = z[j]
-            return i + 1
-        if i == n_steps:
+                            gk.waypoint_step(zm_p, eul, wp, gp, gs, g)
+                        gk.reference_from_guidance(zm_p, g, cp, ref_at)
+                        if umin > 0.0:
+                            gk.surge_floor(zm_q, g, umin, cp, ref_at)
+            else:
+                c = dt if st == 3 else half
+                kp = k[st - 1]
+                for j in range(nz):
+                    zt[j] = z[j] + c * kp[j]
+                if sp is not None:
+                    if kss == sk.NOISY:
+                        sk.measure(zt, sp, nk, zm)
+                if nav_est:
+                    for j in range(L.N_STATE, nz):
+                        zm[j] = zt[j]  # the controller's own states of the stage; the estimate is held
+                ts = t + c
+                if ep is not None:
+                    if cur:
+                        ok.ocean_at(ep, od, ts, dt, zt, vc, ac)
+                zs = zt
+                hold = sampled
+            ks_ = k[st]
+            stage_rhs(
+                ts, zs, zm, noisy, p, kc, pcp, acp, ka, ap, ku, up, nc, cur, vc, ac, ks_, ks_[nx : nx + nc],
+                ks_[nx + nc :], tc, fc, ta, ff, s, hold,
+            )
+            if st == 0:
+                logged = i % stride == 0
+                bad = not state_is_sane(z, max_speed, max_rate)
+                for j in range(6):
+                    if not np.isfinite(tc[j]) or not np.isfinite(ta[j]):
+                        bad = True
+                if logged or bad or i == n_steps:
+                    r = i // stride
+                    if not logged:
+                        r += 1  # the final or bad point follows the last logged row
+                    if r < z_log.shape[0]:
+                        for j in range(nz):
+                            z_log[r, j] = z[j]
+                        for j in range(6):
+                            tc_log[r, j] = tc[j]
+                            ta_log[r, j] = ta[j]
+                        for j in range(nf):
+                            f_log[r, j] = ff[j]
+                        if nsig > 0:
+                            for j in range(nsig):
+                                sig[j] = 0.0  # CONSTANT and PD log no signals
+                            if acp is not None:
+                                adaptive_signals(t, zm if noisy else z, acp, sig)
+                            for j in range(nsig):
+                                sig_log[r, j] = sig[j]
+                        if ng > 0:
+                            for j in range(gk.N_OUT):
+                                g_log[r, j] = g[j]
+                            g_log[r, gk.N_OUT] = gs[gk.S_REACHED]
+                        if y_oc >= 0:
+                            for j in range(3):
+                                y_log[r, y_oc + j] = vc[j]
+                        if navp is not None:
+                            if y_nav >= 0:
+                                nav.nav_log(nd, y_log[r, y_nav : y_nav + nav.N_LOG])
+                if bad:
+                    for j in range(nz):
+                        z_end[j] = z[j]
+                    return i + 1
+                if i == n_steps:
+                    done = True
+                    break
+        if done:
             break
-        for j in range(nz):
-            zt[j] = z[j] + half * k0[j]
-        if sp is not None:
-            if kss == sk.NOISY:
-                sk.measure(zt, sp, nk, zm)
-        if nav_est:
-            for j in range(L.N_STATE, nz):
-                zm[j] = zt[j]  # the controller's own states of the stage; the estimate is held
-        if ep is not None:
-            if cur:
-                ok.ocean_at(ep, od, t + half, dt, zt, vc, ac)
-        stage_rhs(
-            t + half, zt, zm, noisy, p, kc, pcp, acp, ka, ap, ku, up, nc, cur, vc, ac, k1, k1c, k1a, tc, fc,
-            ta, ff, s, sampled,
-        )
-        for j in range(nz):
-            zt[j] = z[j] + half * k1[j]
-        if sp is not None:
-            if kss == sk.NOISY:
-                sk.measure(zt, sp, nk, zm)
-        if nav_est:
-            for j in range(L.N_STATE, nz):
-                zm[j] = zt[j]  # the controller's own states of the stage; the estimate is held
-        if ep is not None:
-            if cur:
-                ok.ocean_at(ep, od, t + half, dt, zt, vc, ac)
-        stage_rhs(
-            t + half, zt, zm, noisy, p, kc, pcp, acp, ka, ap, ku, up, nc, cur, vc, ac, k2, k2c, k2a, tc, fc,
-            ta, ff, s, sampled,
-        )
-        for j in range(nz):
-            zt[j] = z[j] + dt * k2[j]
-        if sp is not None:
-            if kss == sk.NOISY:
-                sk.measure(zt, sp, nk, zm)
-        if nav_est:
-            for j in range(L.N_STATE, nz):
-                zm[j] = zt[j]  # the controller's own states of the stage; the estimate is held
-        if ep is not None:
-            if cur:
-                ok.ocean_at(ep, od, t + dt, dt, zt, vc, ac)
-        stage_rhs(
-            t + dt, zt, zm, noisy, p, kc, pcp, acp, ka, ap, ku, up, nc, cur, vc, ac, k3, k3c, k3a, tc, fc,
-            ta, ff, s, sampled,
-        )
         for j in range(nz):
             zn[j] = z[j] + h6 * (k0[j] + 2.0 * k1[j] + 2.0 * k2[j] + k3[j])
         quat_normalize(zn_q)
