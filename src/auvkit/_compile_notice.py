@@ -5,7 +5,7 @@ machine code in auvkit's cache folder (:mod:`auvkit._numba_cache`); later runs l
 milliseconds. A compilation on a cold cache takes seconds to a minute, so the user is told,
 once per group of kernels and process, what is being compiled and roughly for how long::
 
-    auvkit: compiling the closed-loop kernels (first run only, about 35 s on 2 cores)...
+    auvkit: compiling the closed-loop kernels (first run only, about 12 s on 2 cores)...
 
 The figure is the one this machine measured the last time it compiled that group cold (kept in
 ``compile-times.json`` beside the cache folders, so an upgrade of auvkit, which starts a new
@@ -30,16 +30,16 @@ __all__ = ["GROUPS", "compiling", "install", "log"]
 
 #: module of the outermost compiled function -> (what is compiled, about how long, s): the
 #: figures a machine says before it has measured its own (see :func:`measured`). The closed loop:
-#: the README example's compilation measured cold on a quiet 2-core AMD EPYC (Zen 3, KVM) on
-#: 2026-12-21 from numba's compile events, 30 s (35.5 s wall), after the stages a run does not
-#: use stopped being compiled (docs/architecture.md); the same machine compiled the adaptive
-#: controller's kernels in about 8 s of that. The other figures were measured on a 2-core 2.0 GHz
+#: the README example's compilation measured cold on a 2-core AMD EPYC (Zen 3, KVM) on
+#: 2026-12-21, 10-12 s with its heaviest kernels compiled in a helper process meanwhile
+#: (auvkit/_parallel_compile.py; 30 s in one process before the deep frame and the split); the
+#: same machine compiled the adaptive controller's kernels in about 6 s. The other figures were measured on a 2-core 2.0 GHz
 #: Xeon on 2026-12-16 as inclusive times within the README example (allocation 7 s, trajectory
 #: and guidance 3 s each); the batch and guided-mission figures are rough (the entry point on top
 #: of a compiled closed loop).
 GROUPS: dict[str, tuple[str, float]] = {
-    "auvkit.core.closed_loop": ("the closed-loop kernels", 35.0),
-    "auvkit.core.adaptive_kernels": ("the adaptive-controller kernels", 8.0),
+    "auvkit.core.closed_loop": ("the closed-loop kernels", 12.0),
+    "auvkit.core.adaptive_kernels": ("the adaptive-controller kernels", 6.0),
     "auvkit.studies.batch": ("the batch kernels", 30.0),
     "auvkit.allocation.guided": ("the guided-mission kernels", 15.0),
     "auvkit.core.allocation_kernels": ("the thrust-allocation kernels", 7.0),
