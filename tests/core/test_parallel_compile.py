@@ -80,6 +80,18 @@ for job in jobs:
     wrong.append(pc.Job(ks, job.seconds))
 seen["wrong"] = check(wrong, [], before)
 
+# 1b. the same controller in the batch (the studies' engine): its plan is the pipeline's, with
+# the rows' types; the kernels are in memory by now, so the check sees any signature it adds
+from auvkit.studies.batch import run_batch
+cs = ctrl.compiled_spec()
+z0 = np.concatenate([x0, ctrl.initial_state()])
+before = snapshot()
+bres = run_batch(np.stack([z0, z0]), plant.params(), cs.kind, cs.params, 0, np.zeros(1), dt=0.01, n_steps=50,
+                 n_signals=8, lanes=False, parallel=False)
+bjobs = plan_of(bk.batch_serial, bk.batch_plan)
+seen["batch"] = {"kernels": check(bjobs, [], before), "ok": bool(np.all(bres.ok)),
+                 "n_jobs": len(bjobs), "z_end": bres.z_end[0, :13].tolist()}
+
 # 2. thrust allocation with thruster lag and the navigation filter (PD controller)
 from auvkit.allocation import ThrustAllocator
 from auvkit.control import PoseHoldPD
@@ -139,6 +151,16 @@ def test_a_wrong_plan_is_caught_by_the_same_check(fresh_run) -> None:
     # control: every kernel typed with 'A' arrays instead of 'C' was not what the pipeline used
     wrong = fresh_run["wrong"]
     assert wrong and not any(k["predicted"] for k in wrong.values())
+
+
+def test_the_batch_plans_the_pipeline_of_its_rows(fresh_run) -> None:
+    run = fresh_run["batch"]
+    assert run["ok"] and run["n_jobs"] >= 4
+    assert {"_evaluate", "adaptive_signals", "plant_rhs_current"} <= set(run["kernels"])
+    for name, k in run["kernels"].items():
+        assert k["predicted"] and k["signatures"] == 1, (name, k)
+    # the batch's row is the single run of the same 50 steps, bit for bit
+    np.testing.assert_array_equal(run["z_end"], fresh_run["adaptive"]["x_end"])
 
 
 def test_allocation_lag_and_navigation_are_planned_right(fresh_run) -> None:
