@@ -33,10 +33,10 @@ __all__ = ["GROUPS", "compiling", "install", "log"]
 #: the README example's compilation measured cold on a 2-core AMD EPYC (Zen 3, KVM) on
 #: 2026-12-21, 10-12 s with its heaviest kernels compiled in a helper process meanwhile
 #: (auvkit/_parallel_compile.py; 30 s in one process before the deep frame and the split); the
-#: same machine compiled the adaptive controller's kernels in about 6 s. The other figures were measured on a 2-core 2.0 GHz
-#: Xeon on 2026-12-16 as inclusive times within the README example (allocation 7 s, trajectory
-#: and guidance 3 s each); the batch and guided-mission figures are rough (the entry point on top
-#: of a compiled closed loop).
+#: same machine compiled the adaptive controller's kernels in about 6 s. The other figures were
+#: measured on a 2-core 2.0 GHz Xeon on 2026-12-16 as inclusive times within the README example
+#: (allocation 7 s, trajectory and guidance 3 s each); the batch and guided-mission figures are
+#: rough (the entry point on top of a compiled closed loop).
 GROUPS: dict[str, tuple[str, float]] = {
     "auvkit.core.closed_loop": ("the closed-loop kernels", 12.0),
     "auvkit.core.adaptive_kernels": ("the adaptive-controller kernels", 6.0),

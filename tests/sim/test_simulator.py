@@ -160,7 +160,7 @@ def test_vehicle_at_rest_in_a_current_drifts_with_it(bandara, engine):
     assert np.dot(r.position[-1], vc) > 0.5 * np.dot(vc, vc) * t_final
 
 
-def test_time_varying_current_runs_in_both_engines_and_tau_e_of_time_in_python(bandara):
+def test_time_varying_current_runs_in_both_engines(bandara):
     def current(t):
         return np.array([0.2 * np.sin(0.1 * t), 0.1, 0.0])
 
@@ -168,11 +168,38 @@ def test_time_varying_current_runs_in_both_engines_and_tau_e_of_time_in_python(b
     assert r.meta["engine"] == "compiled" and r.ok  # tabulated at the RK4 stage times
     p = simulate(bandara, None, t_final=2.0, dt=0.01, current=current, engine="python")
     np.testing.assert_allclose(r.x, p.x, rtol=0, atol=1e-12)
-    # a disturbance wrench that is a function of time has no compiled twin
-    r = simulate(bandara, None, t_final=2.0, dt=0.01, tau_e=lambda t: np.array([np.sin(t), 0, 0, 0, 0, 0]))
-    assert r.meta["engine"] == "python" and r.ok
-    with pytest.raises(ConfigError, match="compiled engine"):
-        simulate(bandara, None, t_final=2.0, dt=0.01, tau_e=lambda t: np.zeros(6), engine="compiled")
+
+
+def _gust(t):
+    """A disturbance of time: a surge and yaw gust, a sway step at 1.005 s (between grid points)."""
+    return np.array([8.0 * np.sin(3.0 * t), 4.0 if t > 1.005 else 0.0, 0.0, 0.0, 0.0, 1.5 * np.cos(5.0 * t)])
+
+
+def test_a_disturbance_of_time_runs_compiled_and_agrees_with_python(bandara):
+    kw = dict(t_final=3.0, dt=0.01, x0=X0, current=np.array([0.1, 0.0, 0.0]))
+    a = simulate(bandara, _pd(bandara), tau_e=_gust, **kw)
+    b = simulate(bandara, _pd(bandara), tau_e=_gust, engine="python", **kw)
+    assert a.meta["engine"] == "compiled" and b.meta["engine"] == "python" and a.ok and b.ok
+    np.testing.assert_allclose(a.x, b.x, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(a.tau, b.tau, rtol=1e-12, atol=1e-11)
+    # the disturbance acts, and the step at 1.005 s is seen at the midpoint stage, as in Python
+    c = simulate(bandara, _pd(bandara), **kw)
+    assert np.max(np.abs(c.x - a.x)) > 1e-2
+    # control: the same comparison fails for the wrench read half a step late
+    late = simulate(bandara, _pd(bandara), tau_e=lambda t: _gust(t - 0.005), **kw)
+    assert np.max(np.abs(late.x - b.x)) > 1e-6
+    # a sampled controller (held over each step) sees the same table
+    s1 = simulate(bandara, _pd(bandara), tau_e=_gust, sampled=True, **kw)
+    s2 = simulate(bandara, _pd(bandara), tau_e=_gust, sampled=True, engine="python", **kw)
+    np.testing.assert_allclose(s1.x, s2.x, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize(
+    "bad", [lambda t: np.full(6, np.nan) if t > 0.5 else np.zeros(6), lambda t: np.zeros(3)]
+)
+def test_a_bad_disturbance_of_time_is_one_clear_error(bandara, bad):
+    with pytest.raises(ConfigError, match=r"tau_e\(t\) must return 6 finite numbers .* at t = "):
+        simulate(bandara, None, t_final=1.0, dt=0.01, tau_e=bad)
 
 
 @pytest.mark.parametrize(("engine", "method"), [("compiled", "rk4"), ("python", "rk4"), ("python", "DOP853")])
@@ -247,9 +274,14 @@ def test_callable_environment_equals_constant_environment(bandara):
     vc = np.array([0.2, -0.1, 0.05])
     te = np.array([1.0, -0.5, 0.3, 0.05, -0.02, 0.1])
     a = simulate(bandara, _pd(bandara), t_final=3.0, dt=0.01, x0=X0, current=vc, tau_e=te, engine="compiled")
-    b = simulate(bandara, _pd(bandara), t_final=3.0, dt=0.01, x0=X0, current=lambda t: vc, tau_e=lambda t: te)
+    b = simulate(bandara, _pd(bandara), t_final=3.0, dt=0.01, x0=X0, current=lambda t: vc, tau_e=lambda t: te,
+                 engine="python")
     assert b.meta["engine"] == "python"
     np.testing.assert_allclose(a.x, b.x, rtol=0, atol=1e-12)
+    # and tabulated for the compiled engine: the table holds the constants, the run is the same
+    d = simulate(bandara, _pd(bandara), t_final=3.0, dt=0.01, x0=X0, current=vc, tau_e=lambda t: te)
+    assert d.meta["engine"] == "compiled"
+    np.testing.assert_array_equal(d.x, a.x)
     # and the disturbance does act: without it the trajectory differs
     c = simulate(bandara, _pd(bandara), t_final=3.0, dt=0.01, x0=X0, current=vc, engine="compiled")
     assert np.max(np.abs(c.x - a.x)) > 1e-3

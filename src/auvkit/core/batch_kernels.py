@@ -43,7 +43,7 @@ def _row(
     """Run row ``r`` of a batch: the one compiled closed loop on the row's parameters."""
     N_VALID[r] = run_pipeline(
         KS[r], Z0[r], P[r], CP[r], row_of(ACP, r), row_of(PCP, r), row_of(AP, r), UP[r], WP, GP,
-        row_of(SP, r), row_of(NAVP, r), EP, D[r], KEYS[r], np.int64(0), t0, dt,
+        row_of(SP, r), row_of(NAVP, r), EP, None, D[r], KEYS[r], np.int64(0), t0, dt,
         n_steps, sampled, stride, max_speed, max_rate, Z_LOG[r], TC_LOG[r], TA_LOG[r], F_LOG[r], SIG_LOG[r],
         G_LOG[r], Y_LOG[r], Z_END[r],
     )
@@ -64,7 +64,8 @@ def batch_plan(argtypes):
     """:func:`auvkit.core.closed_loop.cold_plan` for the pipeline that :func:`_row` calls."""
     KS, Z0, P, CP, ACP, PCP, AP, UP, WP, GP, SP, NAVP, EP, D, KEYS = argtypes[:15]
     row = [_row_type(A) for A in (KS, Z0, P, CP, ACP, PCP, AP, UP)]
-    rest = [WP, GP, _row_type(SP), _row_type(NAVP), EP, _row_type(D), _row_type(KEYS), types.int64]
+    rest = [WP, GP, _row_type(SP), _row_type(NAVP), EP, types.none, _row_type(D), _row_type(KEYS),
+            types.int64]
     if any(t is None for t in row + rest):
         return []
     return cold_plan(tuple(row + rest) + tuple(argtypes[15:22]))  # t0 ... max_rate as given

@@ -189,8 +189,8 @@ def cold_plan(argtypes):
     """
     from numba import types as T
 
-    (ks, z0, p, cp, acp, pcp, ap, up, wp, gp, sp, navp, ep, d, key, step0) = argtypes[:16]
-    max_speed, max_rate = argtypes[21:23]
+    (ks, z0, p, cp, acp, pcp, ap, up, wp, gp, sp, navp, ep, tep, d, key, step0) = argtypes[:17]
+    max_speed, max_rate = argtypes[22:24]
     Z = T.Array(T.float64, 1, "C")
     f, b, i = T.float64, T.boolean, T.int64
     jobs = [Job(((plant_rhs_current, (Z, Z, p, f, f, f, f, f, f, Z, Z)), (plant_rhs, (Z, Z, p, Z, Z))),
@@ -218,8 +218,8 @@ def cold_plan(argtypes):
 @deep_compile
 @njit(cache=True, nogil=True)
 def run_pipeline(
-    ks, z0, p, cp, acp, pcp, ap, up, wp, gp, sp, navp, ep, d, key, step0, t0, dt, n_steps, sampled, stride,
-    max_speed, max_rate, z_log, tc_log, ta_log, f_log, sig_log, g_log, y_log, z_end,
+    ks, z0, p, cp, acp, pcp, ap, up, wp, gp, sp, navp, ep, tep, d, key, step0, t0, dt, n_steps, sampled,
+    stride, max_speed, max_rate, z_log, tc_log, ta_log, f_log, sig_log, g_log, y_log, z_end,
 ):  # pragma: no cover - compiled
     """Advance the pipeline ``n_steps`` RK4 steps from ``(t0, z0, d)``; return the valid grid points.
 
@@ -239,6 +239,12 @@ def run_pipeline(
         ``navp`` the navigation stage's parameters; None for a stage the run does
         not use, whose code numba then prunes before compiling (one compiled pipeline per
         combination of stages in use, each without the code of the others).
+    tep : (3 n_steps + 1, 6) array or None
+        The external wrench ``tau_e`` (body frame, N, N m) at the RK4 stage times, for a
+        disturbance given as a function of time (:func:`auvkit.sim.pipeline.disturbance_table`):
+        row ``3 i`` at ``t_i``, ``3 i + 1`` at ``t_i + dt/2`` (stages 2 and 3), ``3 i + 2`` at
+        ``t_i + dt``. It replaces the constant ``tau_e`` of ``p`` (in a private copy of ``p``);
+        None for a constant one.
     wp : (m, 3) array
         The guidance's set-points or path (NED, m); (1, 3) when there is no guidance.
     d : (nd,) array
@@ -319,6 +325,9 @@ def run_pipeline(
     h6 = dt / 6.0
     for j in range(nz):
         z[j] = z0[j]
+    pw = p
+    if tep is not None:
+        pw = p.copy()  # the plant parameters with this stage's tau_e written in
     done = False
     for i in range(n_steps + 1):
         t = t0 + i * dt
@@ -367,9 +376,13 @@ def run_pipeline(
                         ok.ocean_at(ep, od, ts, dt, zt, vc, ac)
                 zs = zt
                 hold = sampled
+            if tep is not None:
+                row = 3 * i + (0 if st == 0 else (2 if st == 3 else 1))
+                for j in range(6):
+                    pw[L.TAUE + j] = tep[row, j]
             ks_ = k[st]
             stage_rhs(
-                ts, zs, zm, noisy, p, kc, pcp, acp, ka, ap, ku, up, nc, cur, vc, ac, ks_, ks_[nx : nx + nc],
+                ts, zs, zm, noisy, pw, kc, pcp, acp, ka, ap, ku, up, nc, cur, vc, ac, ks_, ks_[nx : nx + nc],
                 ks_[nx + nc :], tc, fc, ta, ff, s, hold,
             )
             if st == 0:
@@ -477,7 +490,7 @@ def run_closed_loop(
     acp, pcp, ap, _, _, _, _ = optional_stages(ks, cp, ap, None, None, None)
     return run_pipeline(
         ks, np.ascontiguousarray(z0, dtype=np.float64), p, cp, acp, pcp, ap, np.zeros(1),
-        np.zeros((1, 3)), None, None, None, None, np.zeros(D_FREE),
+        np.zeros((1, 3)), None, None, None, None, None, np.zeros(D_FREE),
         np.uint64(0), 0, float(t0), float(dt), int(n_steps), bool(sampled), 1, float(max_speed),
         float(max_rate), z_out, tau_cmd_out, tau_out, f_out, sig_out, np.zeros((m, 0)), np.zeros((m, 0)),
         np.zeros(z0.shape[0]),

@@ -107,22 +107,32 @@ class Pipeline:
 
     def run(
         self, z0: np.ndarray, *, t0: float, dt: float, n_steps: int, sampled: bool = False, stride: int = 1,
-        max_speed: float = 12.0, max_rate: float = 50.0,
+        max_speed: float = 12.0, max_rate: float = 50.0, disturbance: np.ndarray | None = None,
     ) -> PipelineLogs:
         """Integrate ``n_steps`` steps from ``z0`` at ``t0`` (a fresh run)."""
         return self.advance(self.start(z0, t0), dt=dt, n_steps=n_steps, sampled=sampled, stride=stride,
-                            max_speed=max_speed, max_rate=max_rate)
+                            max_speed=max_speed, max_rate=max_rate, disturbance=disturbance)
 
     def advance(
         self, state: PipelineState, *, dt: float, n_steps: int, sampled: bool = False, stride: int = 1,
-        max_speed: float = 12.0, max_rate: float = 50.0,
+        max_speed: float = 12.0, max_rate: float = 50.0, disturbance: np.ndarray | None = None,
     ) -> PipelineLogs:
         """Advance ``n_steps`` steps from ``state``; the logs end with the new state (``.end``).
 
         ``state`` is not modified. A run advanced in pieces gives the same result as one run
         through (the random streams are indexed by the step, the sampled states are carried).
+        ``disturbance`` is a table of ``tau_e`` at this advance's RK4 stage times
+        (:func:`disturbance_table`), replacing the plant's constant one.
         """
         n_steps = int(n_steps)
+        tep = None
+        if disturbance is not None:
+            tep = np.ascontiguousarray(disturbance, dtype=float)
+            if tep.shape != (3 * n_steps + 1, 6):
+                raise ConfigError(
+                    f"disturbance must be a (3 n_steps + 1, 6) = ({3 * n_steps + 1}, 6) table, "
+                    f"got {tep.shape}"
+                )
         stride = int(stride)
         m = n_steps // stride + 1 + (1 if n_steps % stride else 0)
         nz = state.z.shape[0]
@@ -139,7 +149,7 @@ class Pipeline:
         stages = cl.optional_stages(self.ks, cp, self.ap, self.gp, self.sp, self.ep)
         acp, pcp, ap, gp, sp, navp, ep = stages
         n_valid = cl.run_pipeline(
-            self.ks, state.z, self.p, cp, acp, pcp, ap, self.up, self.wp, gp, sp, navp, ep, d,
+            self.ks, state.z, self.p, cp, acp, pcp, ap, self.up, self.wp, gp, sp, navp, ep, tep, d,
             np.uint64(self.key), int(state.step), float(state.t), float(dt), n_steps, bool(sampled), stride,
             float(max_speed), float(max_rate), z_log, tc, ta, f, sig, g, y, z_end,
         )
@@ -151,6 +161,30 @@ class Pipeline:
     def with_(self, **changes: Any) -> Pipeline:
         """A copy with some fields replaced (e.g. another plant or controller parameters)."""
         return replace(self, **changes)
+
+
+def disturbance_table(func: Any, t0: float, dt: float, n_steps: int) -> np.ndarray:
+    """``tau_e = func(t)`` (body frame, N, N m) at the RK4 stage times of a run, for the pipeline.
+
+    Rows ``3 i``, ``3 i + 1``, ``3 i + 2`` hold ``func`` at ``t_i``, ``t_i + dt/2`` and
+    ``t_i + dt`` with ``t_i = t0 + dt i``, computed as the Python engine computes its stage
+    times, so both engines apply the same wrench at every stage (``func`` is called three times
+    per step; the Python engine calls it at the same times). A value that is not 6 finite
+    numbers is an error naming the time.
+    """
+    n = int(n_steps)
+    ti = float(t0) + float(dt) * np.arange(n + 1)
+    times = np.empty(3 * n + 1)
+    times[0::3] = ti
+    times[1::3] = ti[:-1] + 0.5 * float(dt)
+    times[2::3] = ti[:-1] + float(dt)
+    out = np.empty((times.shape[0], 6))
+    for k, t in enumerate(times):
+        v = np.asarray(func(float(t)), dtype=float).reshape(-1)
+        if v.shape != (6,) or not np.all(np.isfinite(v)):
+            raise ConfigError(f"tau_e(t) must return 6 finite numbers (N, N m); at t = {t:g} s it gave {v!r}")
+        out[k] = v
+    return out
 
 
 def noise_params(noise: Any) -> np.ndarray | None:

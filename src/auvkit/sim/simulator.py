@@ -281,8 +281,8 @@ def simulate(
     method : str
         ``"rk4"`` (fixed step) or a ``scipy.integrate.solve_ivp`` method name.
     engine : {"auto", "compiled", "python"}
-        ``"auto"`` runs compiled when every block has a compiled twin and ``tau_e`` is not a
-        function of time, otherwise Python.
+        ``"auto"`` runs compiled when every block has a compiled twin (and ``method`` is
+        ``"rk4"``), otherwise Python.
     actuator : Actuator, optional
         Maps commanded to applied wrench; ideal by default.
     current : (3,) array, callable ``t -> (3,)`` or OceanCurrent, optional
@@ -294,7 +294,10 @@ def simulate(
         With an OceanCurrent the current at the vehicle is
         logged as the signals ``current_n``, ``current_e``, ``current_d`` (m/s).
     tau_e : (6,) array or callable ``t -> (6,)``, optional
-        External disturbance wrench, body frame (N, N m).
+        External disturbance wrench, body frame (N, N m): constant or a function of time, in
+        both engines. The compiled engine tabulates a function at the RK4 stage times first
+        (:func:`auvkit.sim.pipeline.disturbance_table`, three calls per step at the times the
+        Python engine calls it), so both apply the same wrench.
     sampled : bool
         Hold the controller output over each step (digital control) instead of evaluating it
         at each RK4 stage.
@@ -357,8 +360,9 @@ def simulate(
         raise ConfigError(f"engine must be 'auto', 'compiled' or 'python', got {engine!r}")
     pipe = None
     tabulated = False  # a current given as a function of time, tabulated for the compiled engine
-    if method == "rk4" and dist[0] is None and engine != "python":
-        from auvkit.sim.pipeline import build_pipeline
+    table = None  # tau_e given as a function of time, tabulated at the stage times likewise
+    if method == "rk4" and engine != "python":
+        from auvkit.sim.pipeline import build_pipeline, disturbance_table
 
         pipe_ocean = ocean
         if cur[0] is not None:
@@ -368,16 +372,15 @@ def simulate(
         pipe = build_pipeline(p, controller, actuator, sensor=sensor, ocean=pipe_ocean, key=key)
         if pipe is None:
             tabulated = False
+        elif dist[0] is not None:
+            table = disturbance_table(dist[0], float(t0), float(dt), n_steps)
     if engine == "compiled" and pipe is None:
-        raise ConfigError(
-            "the compiled engine needs method='rk4', blocks with compiled twins and a disturbance "
-            "tau_e that is constant"
-        )
+        raise ConfigError("the compiled engine needs method='rk4' and blocks with compiled twins")
 
     loop: _Loop | None = None
     if pipe is not None:
         logs = pipe.run(z0, t0=t0, dt=dt, n_steps=n_steps, sampled=sampled, stride=stride,
-                        max_speed=bounds.max_speed, max_rate=bounds.max_rate)
+                        max_speed=bounds.max_speed, max_rate=bounds.max_rate, disturbance=table)
         t, z, tau_cmd, tau, forces, sig = logs.t, logs.z, logs.tau_cmd, logs.tau, logs.forces, logs.signals
         n_valid = _rows_valid(logs.n_valid, n_steps, stride, t.shape[0])
         engine_used = "compiled"
