@@ -269,17 +269,32 @@ class ActuatorConfig(_Strict):
     (minimum norm, eq. 59, within the force limits when ``limits``); the thrusters' full
     wrench reaches the plant. Needed for thruster failures. ``lag``: each thruster's force
     follows its command with the first-order time constant of the vehicle file.
+    ``surfaces``: the vehicle's fins and propellers (and its thrusters when ``thrusters``), as
+    :class:`auvkit.allocation.surfaces.SurfaceAllocator`, over ``dofs`` (default surge, pitch,
+    yaw: a finned torpedo); fin deflections and propeller rates are states of each run, the
+    propellers starting at ``initial_rates`` (rev/s; at rest by default).
     """
 
-    type: Literal["ideal", "allocation"] = "ideal"
+    type: Literal["ideal", "allocation", "surfaces"] = "ideal"
     dofs: list[_DOFS] = Field(default=["surge", "heave", "roll", "pitch", "yaw"], min_length=1, max_length=6)
     limits: bool = True
     lag: bool = False  # first-order thrust lag with the vehicle file's thruster time constants
+    thrusters: bool = True  # surfaces: allocate the vehicle's thrusters too
+    initial_rates: list[float] | None = None  # surfaces: propeller rates at t = 0 (rev/s)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _surface_dofs(cls, data: Any) -> Any:
+        if isinstance(data, dict) and data.get("type") == "surfaces" and "dofs" not in data:
+            data = {**data, "dofs": ["surge", "pitch", "yaw"]}
+        return data
 
     @model_validator(mode="after")
     def _lag(self) -> ActuatorConfig:
         if self.lag and self.type != "allocation":
             raise ValueError("lag = true needs type = 'allocation' (the lag is the thrusters')")
+        if self.type != "surfaces" and (self.initial_rates is not None or not self.thrusters):
+            raise ValueError("initial_rates and thrusters = false need type = 'surfaces' (fins and propellers)")
         return self
 
 
@@ -451,6 +466,9 @@ class StudyConfig(_Strict):
             data.pop("environment", None)
         if not data.get("actuator", {}).get("lag", False):
             data.get("actuator", {}).pop("lag", None)
+        if data.get("actuator", {}).get("type") != "surfaces":
+            data.get("actuator", {}).pop("thrusters", None)
+            data.get("actuator", {}).pop("initial_rates", None)
         text = json.dumps(data, sort_keys=True)
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 

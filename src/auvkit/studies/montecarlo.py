@@ -160,6 +160,11 @@ def prepare(cfg: StudyConfig, vehicle: Vehicle | None = None) -> StudySetup:
     vehicle = vehicle.with_options(added_coriolis=cfg.vehicle.added_coriolis, restoring=cfg.vehicle.restoring)
     ref = _reference(cfg)
     ctrl = _controller(cfg, vehicle, ref)
+    if cfg.actuator.type == "surfaces":
+        try:  # the nominal vehicle's fins must produce the commanded DOFs: say so before any run
+            _surfaces(vehicle, cfg.actuator)
+        except ConfigError as exc:
+            raise ConfigError(f"actuator: {exc}") from None
     if ctrl.compiled_spec() is None:
         raise ConfigError(f"controller.type = {cfg.controller.type!r} has no compiled twin; studies need one")
     rp, rq = ref.pose(log_grid(cfg))
@@ -303,14 +308,23 @@ def _plant(setup: StudySetup, s: RunSample) -> np.ndarray:
 
 
 def _actuator(setup: StudySetup, s: RunSample) -> Actuator:
-    """The run's actuator: ideal, or thrust allocation with the run's thruster failure."""
+    """The run's actuator: ideal, fins and propellers, or thrust allocation with the run's failure."""
     a = setup.cfg.actuator
     if a.type == "ideal":
         return IdealActuator()
+    if a.type == "surfaces":
+        return _surfaces(setup.vehicle, a)
     from auvkit.allocation.actuator import ThrustAllocator, ThrusterFailure
 
     failures = [ThrusterFailure(s.failed_thruster, s.failure_time)] if s.failed_thruster else []
     return ThrustAllocator(setup.vehicle, tuple(a.dofs), limits=a.limits, failures=failures, lag=a.lag)
+
+
+def _surfaces(vehicle: Vehicle, a: Any) -> Actuator:
+    """``[actuator] type = "surfaces"``: the vehicle's fins, propellers (and thrusters)."""
+    from auvkit.allocation.surfaces import SurfaceAllocator
+
+    return SurfaceAllocator(vehicle, tuple(a.dofs), thrusters=a.thrusters, initial_rates=a.initial_rates)
 
 
 def study_ocean(setup: StudySetup) -> Any:
@@ -507,6 +521,8 @@ def run_chunk(
             from auvkit.core.thruster_dynamics import LAG
 
             dyn_kw = {"dkind": LAG, "up": np.array(lag), "n_actuator_states": int(acts[0].n_states)}
+        elif acts[0].n_states:  # fin deflections and propeller rates
+            dyn_kw = {"n_actuator_states": int(acts[0].n_states)}
         b = run_batch(
             np.array(z0s),
             np.array(ps),
