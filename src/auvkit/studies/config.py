@@ -294,7 +294,9 @@ class ActuatorConfig(_Strict):
         if self.lag and self.type != "allocation":
             raise ValueError("lag = true needs type = 'allocation' (the lag is the thrusters')")
         if self.type != "surfaces" and (self.initial_rates is not None or not self.thrusters):
-            raise ValueError("initial_rates and thrusters = false need type = 'surfaces' (fins and propellers)")
+            raise ValueError(
+                "initial_rates and thrusters = false need type = 'surfaces' (fins and propellers)"
+            )
         return self
 
 
