@@ -167,7 +167,8 @@ def test_allocation_lag_and_navigation_are_planned_right(fresh_run) -> None:
     run = fresh_run["nav_alloc"]
     assert run["engine"] == "compiled"
     assert run["split"]["returncode"] == 0 and run["split"]["helper"]
-    assert {"nav_sample", "allocate", "surfaces_stage", "lag_apply"} <= set(run["kernels"])
+    planned = {"eskf_step", "sensors_step", "nav_init", "allocate", "surfaces_stage", "lag_apply"}
+    assert planned <= set(run["kernels"])
     _assert_plan_held(run["kernels"])
 
 

@@ -245,7 +245,7 @@ def lexicographic(ap, off, n, k, tau_cmd, f):  # pragma: no cover - compiled
         R1 = ap[o_r1 : o_r1 + n * n].reshape((n, n))
         prev = np.zeros(n)  # the first proximal centre: the plain regularised problem
         for _ in range(LEVEL_ITERATIONS):
-            _linear_term(Tk, ap[w : w + k], target, one, True, c)
+            _linear_term(Tk, ap[w : w + k], target, one, np.bool_(True), c)
             for i in range(n):
                 for m in range(n):
                     c[i] -= R1[i, m] * prev[m]
@@ -262,7 +262,7 @@ def lexicographic(ap, off, n, k, tau_cmd, f):  # pragma: no cover - compiled
                 target[j] = a_star[j]
     Q = ap[o_q : o_q + n * n].reshape((n, n))
     for _ in range(LEVEL_ITERATIONS):
-        _linear_term(Tk, ap[w : w + k], target, one, False, c)
+        _linear_term(Tk, ap[w : w + k], target, one, np.bool_(False), c)
         box_qp(Q, c, lo, hi, f)
         if not wmax > wmin:
             break

@@ -48,11 +48,13 @@ from numba import njit
 from auvkit._frame_stack import deep_compile
 from auvkit._parallel_compile import Job, cold_split
 from auvkit.core import control_kernels as ck
+from auvkit.core import eskf_kernels as ek
 from auvkit.core import guidance_kernels as gk
 from auvkit.core import layout as L
 from auvkit.core import nav_kernels as nav
 from auvkit.core import ocean_kernels as ok
 from auvkit.core import sensor_kernels as sk
+from auvkit.core import sensor_models as sm
 from auvkit.core import thruster_dynamics as td
 from auvkit.core.actuator_kernels import IDEAL, SURFACES, actuate
 from auvkit.core.adaptive_kernels import _evaluate, adaptive_derivative, adaptive_output, adaptive_signals
@@ -175,8 +177,8 @@ def _measure_at(sk_kind, key, step, z, sp, navp, nk, zm, vc, nd):  # pragma: no 
 
 #: cold compile times of the callees :func:`cold_plan` names (s), each compiled alone in a fresh
 #: process on a 2-core AMD EPYC (Zen 3), 2026-12-21; used only to balance the two processes
-_COLD_S = {"plant": 3.3, "adaptive": 6.1, "navigation": 22.3, "allocation": 5.8, "surfaces": 6.8,
-           "lag": 1.0, "signals": 0.6, "loop": 0.45}
+_COLD_S = {"plant": 3.3, "adaptive": 6.1, "allocation": 5.8, "surfaces": 6.8, "lag": 1.0, "signals": 0.6,
+           "loop": 0.45, "filter": 7.1, "sensors": 5.5, "nav_init": 2.9}
 
 
 def cold_plan(argtypes):
@@ -202,8 +204,15 @@ def cold_plan(argtypes):
     loop = [(quat_normalize, (Z,)), (state_is_sane, (Z, max_speed, max_rate))]
     nd = d.copy(layout="C" if d.layout == "C" else "A") if isinstance(d, T.Array) and d.ndim == 1 else None
     measure = (_measure_at, (ks.dtype, key, i, Z, sp, navp, Z, Z, Z, nd)) if nd is not None else None
-    if not isinstance(navp, T.NoneType) and step0 == i and measure is not None:
-        jobs.append(Job(((nav.nav_sample, (i, Z, Z, key, navp, nd, Z, b)), measure), _COLD_S["navigation"]))
+    if (not isinstance(navp, T.NoneType) and step0 == i and measure is not None and nd.layout == "C"
+            and isinstance(navp, T.Array) and navp.ndim == 1):
+        # the navigation stage's three heavy parts, each on its own (the pipeline compiles the
+        # thin nav_sample / nav_step over them): the filter, the sensors, the start of both
+        sps = navp.copy(layout="C" if navp.layout == "C" else "A")
+        M = T.Array(T.float64, 2, "C")  # the covariance and the history, reshaped from nd
+        jobs.append(Job(((ek.eskf_step, (i, nd, sps, nd, M, M, nd)),), _COLD_S["filter"]))
+        jobs.append(Job(((sm.sensors_step, (i, nd, Z, Z, key, sps, nd, nd)),), _COLD_S["sensors"]))
+        jobs.append(Job(((nav.nav_init, (Z, key, sps, sps, nd)),), _COLD_S["nav_init"]))
     elif measure is not None and step0 == i:
         loop.append(measure)
     jobs.append(Job(tuple(loop), _COLD_S["loop"]))

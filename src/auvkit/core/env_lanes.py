@@ -35,7 +35,7 @@ def observe_lane(X, l, t, tp, ref, ob, HIGH, OBS, i):  # pragma: no cover - comp
     ``ref`` (tk.N_OUT) and ``ob`` (N_OBS) are the caller's scratch. Returns the position error
     |p - p_d| (m) and the attitude error |eps~|, in float64.
     """
-    tk.traj_eval(tp, 0, t, ref, 0)
+    tk.traj_eval(tp, np.int64(0), t, ref, np.int64(0))  # int64, not Literal[int](0): no second copy
     e0 = X[3, l]
     e1 = X[4, l]
     e2 = X[5, l]
@@ -148,7 +148,7 @@ def _env_block(
         i = b * LANES + l
         go[l] = i < n and ACTIVE[i]
     for _ in range(n_sub):
-        rk4_lanes(ck.CONSTANT, dt, False, P, C, X, XN, TC, XT, T, K, A)
+        rk4_lanes(ck.CONSTANT, dt, np.bool_(False), P, C, X, XN, TC, XT, T, K, A)
         for l in range(LANES):
             if not go[l] or div[l]:
                 continue

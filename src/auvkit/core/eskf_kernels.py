@@ -486,7 +486,8 @@ def _updates(i, bus, ep, es, P, hist, wk):  # pragma: no cover - compiled
             h[7] = b[k, 2] * vb[0] - b[k, 0] * vb[2]
             h[8] = b[k, 0] * vb[1] - b[k, 1] * vb[0]
             pred = b[k, 0] * vs[0] + b[k, 1] * vs[1] + b[k, 2] * vs[2]
-            if scalar_update(h, 3, 9, bus[sk.B_DVL + 4 + k] - pred, sig * sig, gate, P, dx, Ph):
+            innov = bus[sk.B_DVL + 4 + k] - pred
+            if scalar_update(h, np.int64(3), np.int64(9), innov, sig * sig, gate, P, dx, Ph):
                 es[S_NUPD] += 1.0
             else:
                 es[S_NREJ] += 1.0
@@ -498,7 +499,8 @@ def _updates(i, bus, ep, es, P, hist, wk):  # pragma: no cover - compiled
         for j in range(n):
             h[j] = 0.0
         h[2] = 1.0
-        if scalar_update(h, 2, 3, bus[sk.B_DEP + 2] - (hs[2] - ep[E_SURF]), ep[E_ZSIG] ** 2, gate, P, dx, Ph):
+        innov = bus[sk.B_DEP + 2] - (hs[2] - ep[E_SURF])
+        if scalar_update(h, np.int64(2), np.int64(3), innov, ep[E_ZSIG] ** 2, gate, P, dx, Ph):
             es[S_NUPD] += 1.0
         else:
             es[S_NREJ] += 1.0
@@ -513,7 +515,7 @@ def _updates(i, bus, ep, es, P, hist, wk):  # pragma: no cover - compiled
         h[7] = -(R[0, 0] * R[1, 2] - R[1, 0] * R[0, 2]) / d
         h[8] = (R[0, 0] * R[1, 1] - R[1, 0] * R[0, 1]) / d
         innov = sk.wrap_angle(bus[sk.B_CMP + 2] - sk.heading(hs[6:10]))
-        if scalar_update(h, 7, 9, innov, ep[E_CSIG] ** 2, gate, P, dx, Ph):
+        if scalar_update(h, np.int64(7), np.int64(9), innov, ep[E_CSIG] ** 2, gate, P, dx, Ph):
             es[S_NUPD] += 1.0
         else:
             es[S_NREJ] += 1.0

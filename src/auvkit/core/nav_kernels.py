@@ -165,9 +165,9 @@ def replay(X, vc, key, sp, ep, stride, err_log, var_log, nees_log, xhat_log):  #
             for j in range(ek.N_ERR):
                 err_log[r, j] = e[j]
                 var_log[r, j] = P[j, j]
-            nees_log[r, 0] = ek.nees(P, e, 0, 15)
-            nees_log[r, 1] = ek.nees(P, e, 0, 3)
-            nees_log[r, 2] = ek.nees(P, e, 0, 9)
+            nees_log[r, 0] = ek.nees(P, e, np.int64(0), np.int64(15))
+            nees_log[r, 1] = ek.nees(P, e, np.int64(0), np.int64(3))
+            nees_log[r, 2] = ek.nees(P, e, np.int64(0), np.int64(9))
             for j in range(13):
                 xhat_log[r, j] = nd[ND_XHAT + j]
 

@@ -518,7 +518,7 @@ def _gnss(i, x, hk, sp, ss, bus):  # pragma: no cover - compiled
         ss[SS_PG + 2] = i
         for j in range(2):
             ss[SS_PG + 3 + j] = x[j] + sp[G_SIG] * normal_pair_h(hk, _ctr(i, R_GNSS + j))[0]
-    _deliver(i, ss, SS_PG, 2, bus, B_GNSS)
+    _deliver(i, ss, np.int64(SS_PG), np.int64(2), bus, np.int64(B_GNSS))
 
 
 @njit(cache=True, nogil=True, _nrt=False)
@@ -565,13 +565,13 @@ def sensors_step(i, x_prev, x_now, vc, key, sp, ss, bus):  # pragma: no cover - 
         _deliver_dvl(sp, ss, bus)
     if _due(i, sp, Z_ON, Z_PER) and ss[SS_PZ] == 0.0 and not _dropped(hk, i, R_DEP_DROP, sp[Z_DROP]):
         _depth(i, x_now, hk, sp, ss)
-    _deliver(i, ss, SS_PZ, 1, bus, B_DEP)
+    _deliver(i, ss, np.int64(SS_PZ), np.int64(1), bus, np.int64(B_DEP))
     if _due(i, sp, C_ON, C_PER) and ss[SS_PC] == 0.0 and not _dropped(hk, i, R_CMP_DROP, sp[C_DROP]):
         _compass(i, x_now, hk, sp, ss)
-    _deliver(i, ss, SS_PC, 1, bus, B_CMP)
+    _deliver(i, ss, np.int64(SS_PC), np.int64(1), bus, np.int64(B_CMP))
     if _due(i, sp, U_ON, U_PER) and ss[SS_PU] == 0.0 and not _dropped(hk, i, R_USBL_DROP, sp[U_DROP]):
         _usbl(i, x_now, hk, sp, ss)
-    _deliver(i, ss, SS_PU, 3, bus, B_USBL)
+    _deliver(i, ss, np.int64(SS_PU), np.int64(3), bus, np.int64(B_USBL))
     if sp[G_ON] != 0.0:
         _gnss(i, x_now, hk, sp, ss, bus)
     bus[B_OLDEST] = _oldest(i, ss, bus)

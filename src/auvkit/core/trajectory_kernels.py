@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit
 
 from auvkit._frame_stack import deep_compile
@@ -213,4 +214,4 @@ def traj_eval(tp, off, t, out, o):  # pragma: no cover - compiled
 def traj_eval_many(tp, off, ts, out):  # pragma: no cover - compiled
     """:func:`traj_eval` at each time of ``ts`` into the rows of ``out`` (n, N_OUT)."""
     for k in range(ts.shape[0]):
-        traj_eval(tp, off, ts[k], out[k], 0)
+        traj_eval(tp, off, ts[k], out[k], np.int64(0))  # the signature the controllers compile
