@@ -110,23 +110,32 @@ def assign(jobs: Sequence[Job], helper_start: float = HELPER_START_S) -> tuple[l
 
 
 def _spawn(jobs: list[Job], folder: Any) -> subprocess.Popen[bytes] | None:
-    """The helper process, given its jobs on stdin; None when it cannot be started."""
+    """The helper process, given its jobs on stdin; None when it cannot be started.
+
+    Its stderr goes to an unnamed temporary file (no pipe that a chatty helper could fill and
+    block on; nothing left on disk), read by :func:`_join`.
+    """
+    import tempfile
+
     payload = pickle.dumps({
         "folder": None if folder is None else str(folder),
         "kernels": [(d.py_func.__module__, d.py_func.__name__, a) for j in jobs for d, a in j.kernels],
     })
     env = dict(os.environ, AUVKIT_QUIET_COMPILE="1", **{ENV: "0"})
     env["AUVKIT_COMPILE_HELPER"] = "1"
+    err = tempfile.TemporaryFile()
     try:
         proc = subprocess.Popen(
             [sys.executable, "-m", "auvkit._parallel_compile"], stdin=subprocess.PIPE,
-            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env,
+            stdout=subprocess.DEVNULL, stderr=err, env=env,
         )
         assert proc.stdin is not None
         proc.stdin.write(payload)
         proc.stdin.close()
     except (OSError, ValueError):
+        err.close()
         return None
+    proc.auvkit_err = err  # type: ignore[attr-defined]
     return proc
 
 
@@ -147,9 +156,11 @@ def _join(proc: subprocess.Popen[bytes], timeout: float) -> None:
     except subprocess.TimeoutExpired:
         proc.kill()
         proc.wait()
-    if proc.stderr is not None:
-        err = proc.stderr.read().decode(errors="replace").strip()
-        proc.stderr.close()
+    f = getattr(proc, "auvkit_err", None)
+    if f is not None:
+        f.seek(0)
+        err = f.read().decode(errors="replace").strip()
+        f.close()
         if proc.returncode and os.environ.get("AUVKIT_DEBUG_COMPILE"):
             print(f"auvkit: the compile helper failed ({proc.returncode}): {err.splitlines()[-1:]}",
                   file=sys.stderr)
@@ -169,11 +180,16 @@ def split(jobs: Sequence[Job]) -> dict[str, Any]:
     if proc is None:
         here = sorted(todo, key=lambda j: -j.seconds)
     t0 = time.perf_counter()
-    for job in here:
-        _compile_here(job)
-    if proc is not None:
-        budget = sum(j.seconds for j in helper)
-        _join(proc, timeout=max(60.0, 4.0 * budget) - (time.perf_counter() - t0))
+    try:
+        for job in here:
+            _compile_here(job)
+        if proc is not None:
+            budget = sum(j.seconds for j in helper)
+            _join(proc, timeout=max(60.0, 4.0 * budget) - (time.perf_counter() - t0))
+    finally:
+        if proc is not None and proc.poll() is None:  # interrupted here: no helper left behind
+            proc.kill()
+            proc.wait()
     return {"helper": [j.name for j in helper] if proc is not None else [], "here": [j.name for j in here],
             "returncode": None if proc is None else proc.returncode}
 

@@ -234,3 +234,29 @@ def test_switched_off_by_the_environment_and_for_uncached_kernels(monkeypatch) -
     from numba import types as T
 
     assert pc.in_cache(not_cached, (T.float64,))
+
+
+def test_an_interrupted_split_leaves_no_helper_running(monkeypatch, tmp_path) -> None:
+    from numba import types as T
+
+    from auvkit.core.kinematics import quat_normalize
+
+    started = []
+    spawn = pc._spawn
+
+    def spy(jobs, folder):
+        proc = spawn(jobs, tmp_path)  # the helper compiles into a scratch folder
+        started.append(proc)
+        return proc
+
+    def interrupted(job):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(pc, "_spawn", spy)
+    monkeypatch.setattr(pc, "_compile_here", interrupted)
+    c32, a32 = T.Array(T.float32, 1, "C"), T.Array(T.float32, 1, "A")  # signatures no cache holds
+    jobs = [pc.Job(((quat_normalize, (c32,)),), 5.0), pc.Job(((quat_normalize, (a32,)),), 4.0)]
+    with pytest.raises(KeyboardInterrupt):
+        pc.split(jobs)
+    assert len(started) == 1 and started[0] is not None
+    assert started[0].poll() is not None  # stopped, not left compiling
