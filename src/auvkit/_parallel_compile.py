@@ -116,13 +116,21 @@ def _spawn(jobs: list[Job], folder: Any) -> subprocess.Popen[bytes] | None:
     block on; nothing left on disk), read by :func:`_join`.
     """
     import tempfile
+    from pathlib import Path
 
+    import auvkit
+
+    package = Path(auvkit.__file__).resolve().parent
     payload = pickle.dumps({
+        "package": str(package),
         "folder": None if folder is None else str(folder),
         "kernels": [(d.py_func.__module__, d.py_func.__name__, a) for j in jobs for d, a in j.kernels],
     })
     env = dict(os.environ, AUVKIT_QUIET_COMPILE="1", **{ENV: "0"})
     env["AUVKIT_COMPILE_HELPER"] = "1"
+    # the helper imports this auvkit, wherever it came from (it checks, see _helper_main)
+    paths = [str(package.parent)] + ([env["PYTHONPATH"]] if env.get("PYTHONPATH") else [])
+    env["PYTHONPATH"] = os.pathsep.join(paths)
     err = tempfile.TemporaryFile()
     try:
         proc = subprocess.Popen(
@@ -235,8 +243,16 @@ def cold_split(plan: Callable[[tuple[Any, ...]], list[Job]]) -> Callable[[Any], 
 def _helper_main() -> int:
     """The helper: compile the jobs read from stdin into the kernel cache; 0 when all compiled."""
     data = pickle.loads(sys.stdin.buffer.read())
+    from pathlib import Path
+
+    import auvkit
     from auvkit import _numba_cache
 
+    mine = Path(auvkit.__file__).resolve().parent
+    if "package" in data and mine != Path(data["package"]):
+        # another copy of auvkit: its kernels are not the parent's; compile nothing
+        print(f"the helper imported auvkit from {mine}, its parent from {data['package']}", file=sys.stderr)
+        return 1
     if data["folder"] is not None:
         _numba_cache.pin_folder(data["folder"])
     import importlib

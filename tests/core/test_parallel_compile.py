@@ -215,6 +215,16 @@ def test_the_helper_reports_a_kernel_it_cannot_compile_in_one_line(tmp_path) -> 
     err = res.stderr.decode()
     assert res.returncode == 1
     assert "no_such_kernel" in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
+    # a helper that imports another copy of auvkit compiles nothing for this one
+    other = tmp_path / "other"
+    other.mkdir()
+    payload = pickle.dumps({"package": "/elsewhere/auvkit", "folder": str(other),
+                            "kernels": [("auvkit.core.kinematics", "quat_normalize", ())]})
+    res = subprocess.run([sys.executable, "-m", "auvkit._parallel_compile"], input=payload,
+                         capture_output=True, env=env, timeout=120)
+    err = res.stderr.decode()
+    assert res.returncode == 1 and "its parent from /elsewhere/auvkit" in err
+    assert len(err.strip().splitlines()) == 1 and not any(other.iterdir())
 
 
 def test_switched_off_by_the_environment_and_for_uncached_kernels(monkeypatch) -> None:
