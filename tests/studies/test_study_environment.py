@@ -8,10 +8,9 @@ import numpy as np
 import pytest
 
 from auvkit.errors import ConfigError
-from auvkit.sim import simulate
 from auvkit.studies import montecarlo
 from auvkit.studies.config import load_study, parse_study
-from auvkit.studies.montecarlo import run_chunk, sample_run
+from auvkit.studies.montecarlo import run_chunk
 
 BASE = {
     "study": {"name": "env", "runs": 6, "seed": 9, "chunk_runs": 6},
@@ -44,19 +43,6 @@ def vehicle():
     return dataclasses.replace(v, thrusters=dataclasses.replace(v.thrusters, time_constants=np.full(6, 0.3)))
 
 
-def _single(cfg, index, vehicle):
-    """simulate() of run ``index``: its plant, actuator (failure, lag), current and key."""
-    setup = montecarlo.prepare(cfg, vehicle)
-    s = sample_run(cfg, index, setup.vehicle.thrusters.names)
-    plant = setup.vehicle.scaled(mass=s.mass, added_mass=s.added_mass, linear_damping=s.damping,
-                                 quadratic_damping=s.damping)
-    act = montecarlo._actuator(setup, s)
-    x0 = montecarlo._initial_state(setup, s)[:13]
-    return s, simulate(plant, setup.controller, t_final=cfg.simulation.t_final, dt=cfg.simulation.dt, x0=x0,
-                       actuator=act, current=montecarlo.study_ocean(setup), key=int(s.key), engine="compiled",
-                       on_divergence="return")
-
-
 def test_a_run_with_lag_failure_and_changing_current_is_the_single_run(vehicle):
     cfg = parse_study(copy.deepcopy(BASE))
     chunk = run_chunk(cfg, 0, 6, vehicle=vehicle)
@@ -64,7 +50,7 @@ def test_a_run_with_lag_failure_and_changing_current_is_the_single_run(vehicle):
     failed = [i for i in range(6) if chunk.columns["failed_thruster"][i]]
     assert failed and len(failed) < 6  # some runs lose a thruster (each at its own time, in the lag's data)
     for i in range(6):
-        s, ref = _single(cfg, i, vehicle)
+        s, ref = montecarlo.single_run(cfg, i, vehicle)
         n = min(chunk.position.shape[1], ref.x[::stride].shape[0])
         np.testing.assert_array_equal(chunk.position[i, :n], ref.x[::stride, :3].astype(np.float32)[:n])
     # negative controls: without the lag, and in still water, the runs differ
@@ -138,3 +124,24 @@ def test_a_grid_that_does_not_cover_the_runs_fails_before_any_folder(tmp_path):
     with pytest.raises(ConfigError, match="environment.current"):
         run_study(cfg, tmp_path / "out", figures=False)
     assert not (tmp_path / "out").exists()
+
+
+def test_single_run_is_the_batch_row_with_measurement_noise():
+    """A shipped study with sensor noise (hold-uncertainty), shortened: single_run equals its row."""
+    cfg = load_study("hold-uncertainty")
+    data = cfg.model_dump(mode="json")
+    data["study"].update(runs=3, chunk_runs=3)
+    data["simulation"].update(t_final=4.0)
+    data["metrics"]["window_start"] = 2.0
+    cfg = parse_study(data)
+    assert cfg.uncertainty.sensor_noise.position > 0
+    chunk = run_chunk(cfg, 0, 3)
+    stride = cfg.simulation.stride
+    for i in range(3):
+        _, ref = montecarlo.single_run(cfg, i)
+        n = min(chunk.position.shape[1], ref.x[::stride].shape[0])
+        np.testing.assert_array_equal(chunk.position[i, :n], ref.x[::stride, :3].astype(np.float32)[:n])
+    # control: the same run without its noise is another run
+    _, quiet = montecarlo.single_run(parse_study({**data, "uncertainty": {**data["uncertainty"],
+                                                  "sensor_noise": {}}}), 0)
+    assert np.max(np.abs(quiet.x[::stride, :3].astype(np.float32)[:n] - chunk.position[0, :n])) > 1e-5

@@ -14,10 +14,9 @@ import pytest
 
 from auvkit import load_vehicle
 from auvkit.errors import ConfigError
-from auvkit.sim import simulate
 from auvkit.studies import montecarlo
 from auvkit.studies.config import load_study, parse_study
-from auvkit.studies.montecarlo import run_chunk, sample_run
+from auvkit.studies.montecarlo import run_chunk
 
 BASE = {
     "study": {"name": "torpedo", "runs": 4, "seed": 3, "chunk_runs": 4},
@@ -37,17 +36,6 @@ def remus():
     return load_vehicle("remus100")
 
 
-def _single(cfg, index, vehicle):
-    setup = montecarlo.prepare(cfg, vehicle)
-    s = sample_run(cfg, index, setup.vehicle.thrusters.names)
-    plant = setup.vehicle.scaled(mass=s.mass, added_mass=s.added_mass, linear_damping=s.damping,
-                                 quadratic_damping=s.damping)
-    act = montecarlo._actuator(setup, s)
-    x0 = montecarlo._initial_state(setup, s)[:13]
-    return simulate(plant, setup.controller, t_final=cfg.simulation.t_final, dt=cfg.simulation.dt, x0=x0,
-                    actuator=act, key=int(s.key), engine="compiled", on_divergence="return")
-
-
 def test_a_torpedo_study_runs_its_fins_and_each_run_is_the_single_run(remus) -> None:
     cfg = parse_study(copy.deepcopy(BASE))
     assert cfg.actuator.dofs == ["surge", "pitch", "yaw"]  # the torpedo's default
@@ -55,7 +43,7 @@ def test_a_torpedo_study_runs_its_fins_and_each_run_is_the_single_run(remus) -> 
     assert chunk.columns["status"] == ["ok"] * 4, chunk.columns.get("message")
     stride = cfg.simulation.stride
     for i in range(4):
-        ref = _single(cfg, i, remus)
+        _, ref = montecarlo.single_run(cfg, i, remus)
         assert ref.xa.shape[1] == 3  # rudder, stern plane, propeller rate
         n = min(chunk.position.shape[1], ref.x[::stride].shape[0])
         np.testing.assert_array_equal(chunk.position[i, :n], ref.x[::stride, :3].astype(np.float32)[:n])

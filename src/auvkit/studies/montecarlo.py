@@ -36,6 +36,7 @@ __all__ = [
     "run_chunk",
     "run_keys",
     "sample_run",
+    "single_run",
     "tracking_errors",
 ]
 
@@ -353,6 +354,35 @@ def study_ocean(setup: StudySetup) -> Any:
 def _noise(cfg: StudyConfig) -> np.ndarray:
     n = cfg.uncertainty.sensor_noise
     return np.array([n.position, math.radians(n.attitude_deg), n.velocity, math.radians(n.rate_deg)])
+
+
+def single_run(
+    cfg: StudyConfig, index: int, vehicle: Vehicle | None = None, *, engine: str = "compiled"
+) -> tuple[RunSample, Any]:
+    """Run ``index`` of the study alone, through :func:`auvkit.sim.simulate`: (its sample, result).
+
+    The run's plant, actuator (thruster failure, lag, fins), initial state, current (or the
+    study's current model), measurement noise and random key are those of the batch, so the
+    result is that run with every signal logged (e.g. to look closer at a failed run);
+    the studies' tests hold it equal to the batch's row.
+    """
+    from auvkit.sim import simulate
+    from auvkit.sim.blocks import GaussianNoise
+
+    setup = prepare(cfg, vehicle)
+    s = sample_run(cfg, index, setup.vehicle.thrusters.names)
+    plant = setup.vehicle.scaled(mass=s.mass, added_mass=s.added_mass, linear_damping=s.damping,
+                                 quadratic_damping=s.damping)
+    ocean = study_ocean(setup)
+    noise = _noise(cfg)
+    sim = cfg.simulation
+    res = simulate(
+        plant, setup.controller, t_final=sim.t_final, dt=sim.dt, x0=_initial_state(setup, s)[: L.N_STATE],
+        actuator=_actuator(setup, s), current=ocean if ocean is not None else s.current,
+        sensor=GaussianNoise(*noise) if np.any(noise > 0) else None, sampled=sim.sampled, key=int(s.key),
+        engine=engine, on_divergence="return",
+    )
+    return s, res
 
 
 # ---- metrics -------------------------------------------------------------------------------
