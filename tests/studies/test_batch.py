@@ -297,3 +297,31 @@ def test_threaded_batch_is_the_one_thread_batch_bit_for_bit(vehicle, threads, mo
     keys2[4] += np.uint64(1)
     other = run_batch(x0, P, cs.kind, cs.params, 0, np.zeros(1), parallel=True, **{**kw, "keys": keys2})
     assert other.z[4].tobytes() != one.z[4].tobytes() and other.z[5].tobytes() == one.z[5].tobytes()
+
+
+def test_a_disturbance_of_time_in_the_batch_is_simulate_with_tau_e_of_time(vehicle):
+    """run_batch(disturbance=table) runs each row under tau_e(t), as simulate(tau_e=f) does."""
+    from auvkit.sim.pipeline import disturbance_table
+
+    def gust(t):
+        return np.array([6.0 * np.sin(2.0 * t), 0.0, 3.0 if t > 0.505 else 0.0, 0.0, 0.0, np.cos(4.0 * t)])
+
+    pd = PoseHoldPD(kp=[40.0, 40, 40, 8, 8, 8], kd=[60.0, 60, 60, 4, 4, 4], position=[1.0, 1, 0.5],
+                    vehicle=vehicle)
+    cs = pd.compiled_spec()
+    plants = [vehicle, vehicle.scaled(added_mass=1.2)]
+    x0s = [make_state([0, 0, 0], [0.0, 0.0, 0.3]), make_state([0.2, 0, 0.1], [0.0, 0.1, 0.0])]
+    dt, n_steps = 0.02, 100
+    table = disturbance_table(gust, 0.0, dt, n_steps)
+    b = run_batch(np.array(x0s), np.array([v.params() for v in plants]), cs.kind, cs.params, 0, np.zeros(1),
+                  dt=dt, n_steps=n_steps, disturbance=table)
+    for r, (v, x0) in enumerate(zip(plants, x0s, strict=True)):
+        ref = simulate(v, pd, t_final=n_steps * dt, dt=dt, x0=x0, tau_e=gust, engine="compiled")
+        assert np.array_equal(b.z[r, :, :13], ref.x)
+    # control: without the table (the lane kernels, no disturbance) the runs differ
+    P = np.array([v.params() for v in plants])
+    still = run_batch(np.array(x0s), P, cs.kind, cs.params, 0, np.zeros(1), dt=dt, n_steps=n_steps)
+    assert np.max(np.abs(still.z - b.z)) > 1e-3
+    with pytest.raises(ConfigError, match="disturbance must be a finite"):
+        run_batch(x0s[0], plants[0].params(), cs.kind, cs.params, 0, np.zeros(1), dt=dt, n_steps=n_steps,
+                  disturbance=table[:-1])

@@ -3,7 +3,8 @@
 Each row runs the one compiled closed loop :func:`auvkit.core.closed_loop.run_pipeline` on its
 own parameters (``KS[r]``, ``Z0[r]``, ``P[r]``, ``CP[r]``, ``AP[r]``, ``UP[r]`` (actuator
 dynamics: a run's thruster failure times are in it), ``SP[r]``, ``D[r]``, ``KEYS[r]``); the
-guidance and ocean parameters are shared. The optional stages (``ACP``, ``PCP``, ``AP``, ``GP``,
+guidance and ocean parameters, and a disturbance table ``TEP`` (tau_e at the stage times, or
+None), are shared. The optional stages (``ACP``, ``PCP``, ``AP``, ``GP``,
 ``SP``, ``NAVP``, ``EP``: :func:`auvkit.core.closed_loop.optional_stages`) are None when no row uses
 them, so that their code is not compiled; otherwise the kinds are run-time integers and each
 row dispatches on its own (no kind-specialised copies).
@@ -37,13 +38,13 @@ def _row_of(A, r):  # pragma: no cover - compiled
 
 @njit(cache=True, nogil=True)
 def _row(
-    r, KS, Z0, P, CP, ACP, PCP, AP, UP, WP, GP, SP, NAVP, EP, D, KEYS, t0, dt, n_steps, sampled, stride,
+    r, KS, Z0, P, CP, ACP, PCP, AP, UP, WP, GP, SP, NAVP, EP, TEP, D, KEYS, t0, dt, n_steps, sampled, stride,
     max_speed, max_rate, Z_LOG, TC_LOG, TA_LOG, F_LOG, SIG_LOG, G_LOG, Y_LOG, Z_END, N_VALID,
 ):  # pragma: no cover - compiled
     """Run row ``r`` of a batch: the one compiled closed loop on the row's parameters."""
     N_VALID[r] = run_pipeline(
         KS[r], Z0[r], P[r], CP[r], row_of(ACP, r), row_of(PCP, r), row_of(AP, r), UP[r], WP, GP,
-        row_of(SP, r), row_of(NAVP, r), EP, None, D[r], KEYS[r], np.int64(0), t0, dt,
+        row_of(SP, r), row_of(NAVP, r), EP, TEP, D[r], KEYS[r], np.int64(0), t0, dt,
         n_steps, sampled, stride, max_speed, max_rate, Z_LOG[r], TC_LOG[r], TA_LOG[r], F_LOG[r], SIG_LOG[r],
         G_LOG[r], Y_LOG[r], Z_END[r],
     )
@@ -62,34 +63,33 @@ def _row_type(A):
 
 def batch_plan(argtypes):
     """:func:`auvkit.core.closed_loop.cold_plan` for the pipeline that :func:`_row` calls."""
-    KS, Z0, P, CP, ACP, PCP, AP, UP, WP, GP, SP, NAVP, EP, D, KEYS = argtypes[:15]
+    KS, Z0, P, CP, ACP, PCP, AP, UP, WP, GP, SP, NAVP, EP, TEP, D, KEYS = argtypes[:16]
     row = [_row_type(A) for A in (KS, Z0, P, CP, ACP, PCP, AP, UP)]
-    rest = [WP, GP, _row_type(SP), _row_type(NAVP), EP, types.none, _row_type(D), _row_type(KEYS),
-            types.int64]
+    rest = [WP, GP, _row_type(SP), _row_type(NAVP), EP, TEP, _row_type(D), _row_type(KEYS), types.int64]
     if any(t is None for t in row + rest):
         return []
-    return cold_plan(tuple(row + rest) + tuple(argtypes[15:22]))  # t0 ... max_rate as given
+    return cold_plan(tuple(row + rest) + tuple(argtypes[16:23]))  # t0 ... max_rate as given
 
 
 @cold_split(batch_plan)
 @deep_compile
 @njit(cache=True, nogil=True)
 def batch_serial(
-    KS, Z0, P, CP, ACP, PCP, AP, UP, WP, GP, SP, NAVP, EP, D, KEYS, t0, dt, n_steps, sampled, stride,
+    KS, Z0, P, CP, ACP, PCP, AP, UP, WP, GP, SP, NAVP, EP, TEP, D, KEYS, t0, dt, n_steps, sampled, stride,
     max_speed, max_rate, Z_LOG, TC_LOG, TA_LOG, F_LOG, SIG_LOG, G_LOG, Y_LOG, Z_END, N_VALID,
 ):  # pragma: no cover - compiled
     """All rows in this thread, without the GIL (:func:`run_rows` runs slices of them in threads)."""
     for r in range(Z0.shape[0]):
-        _row(r, KS, Z0, P, CP, ACP, PCP, AP, UP, WP, GP, SP, NAVP, EP, D, KEYS, t0, dt, n_steps, sampled,
+        _row(r, KS, Z0, P, CP, ACP, PCP, AP, UP, WP, GP, SP, NAVP, EP, TEP, D, KEYS, t0, dt, n_steps, sampled,
              stride, max_speed, max_rate, Z_LOG, TC_LOG, TA_LOG, F_LOG, SIG_LOG, G_LOG, Y_LOG, Z_END, N_VALID)
 
 
 #: per-row arguments of :func:`batch_serial` (the others are shared by all rows, or scalars)
 _ROWS = ("KS", "Z0", "P", "CP", "ACP", "PCP", "AP", "UP", "SP", "NAVP", "D", "KEYS", "Z_LOG", "TC_LOG",
          "TA_LOG", "F_LOG", "SIG_LOG", "G_LOG", "Y_LOG", "Z_END", "N_VALID")
-_ARGS = ("KS", "Z0", "P", "CP", "ACP", "PCP", "AP", "UP", "WP", "GP", "SP", "NAVP", "EP", "D", "KEYS", "t0",
-         "dt", "n_steps", "sampled", "stride", "max_speed", "max_rate", "Z_LOG", "TC_LOG", "TA_LOG", "F_LOG",
-         "SIG_LOG", "G_LOG", "Y_LOG", "Z_END", "N_VALID")
+_ARGS = ("KS", "Z0", "P", "CP", "ACP", "PCP", "AP", "UP", "WP", "GP", "SP", "NAVP", "EP", "TEP", "D", "KEYS",
+         "t0", "dt", "n_steps", "sampled", "stride", "max_speed", "max_rate", "Z_LOG", "TC_LOG", "TA_LOG",
+         "F_LOG", "SIG_LOG", "G_LOG", "Y_LOG", "Z_END", "N_VALID")
 
 
 def run_rows(*args, threads=None):  # type: ignore[no-untyped-def]

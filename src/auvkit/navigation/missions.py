@@ -179,7 +179,7 @@ def grade_study(
     bounds = kw.get("bounds") or Bounds.for_vehicle(built.plant)
     UP = np.tile(pipe.up, (n, 1))
     ACP, PCP, AP_, GP, SP_, NAVP, EP = cl.optional_stages(KS, CP, AP, pipe.gp, SP, pipe.ep)
-    run_rows(KS, Z0, P, CP, ACP, PCP, AP_, UP, pipe.wp, GP, SP_, NAVP, EP, D, KEYS, t0, dt, n_steps,
+    run_rows(KS, Z0, P, CP, ACP, PCP, AP_, UP, pipe.wp, GP, SP_, NAVP, EP, None, D, KEYS, t0, dt, n_steps,
              bool(kw.get("sampled", False)), int(stride), float(bounds.max_speed), float(bounds.max_rate),
              Z_LOG, TC, TA, F, SIG, G, Y, Z_END, NV, threads=None if parallel else 1)
     t = t0 + dt * np.minimum(np.arange(m) * stride, n_steps)

@@ -131,6 +131,7 @@ def run_batch(
     n_actuator_states: int = 0,
     ocean: Any = None,
     lanes: bool = True,
+    disturbance: np.ndarray | None = None,
 ) -> BatchResult:
     """Integrate N closed-loop runs in the compiled core.
 
@@ -179,9 +180,13 @@ def run_batch(
         A changing current (:class:`auvkit.ocean.OceanCurrent`), the same field for every run
         (its Gauss-Markov part drawn from each run's key); the current at each vehicle is
         logged in ``BatchResult.y`` (NED, m/s).
+    disturbance : (3 n_steps + 1, 6) array, optional
+        The external wrench ``tau_e`` (body frame, N, N m) at the RK4 stage times, shared by the
+        runs (:func:`auvkit.sim.pipeline.disturbance_table` of a function of time), in place of
+        the plant vectors' constant one: each run is ``simulate(..., tau_e=f)`` of that run.
     lanes : bool
         Compute the batches the structure-of-arrays kernels support (CONSTANT and PD
-        controllers, ideal actuator, no noise, no actuator dynamics, no ocean;
+        controllers, ideal actuator, no noise, no actuator dynamics, no ocean, no disturbance table;
         :mod:`auvkit.studies.batch_lanes`) with them: the same results bit for bit, several
         times faster. False: the one compiled closed loop (the scalar kernels) always.
 
@@ -214,6 +219,14 @@ def run_batch(
     m = n_steps // stride + 1 + (1 if n_steps % stride else 0)
     t = t0 + dt * np.minimum(np.arange(m) * stride, n_steps)
     NA = _rows2(up, n, -1, "up") if up is not None else None
+    TEP = None
+    if disturbance is not None:
+        TEP = np.ascontiguousarray(disturbance, dtype=float)
+        if TEP.shape != (3 * n_steps + 1, 6) or not np.all(np.isfinite(TEP)):
+            raise ConfigError(
+                f"batch: disturbance must be a finite (3 n_steps + 1, 6) = ({3 * n_steps + 1}, 6) table "
+                f"of tau_e at the stage times, got shape {TEP.shape}"
+            )
     KS = np.zeros((n, cl.N_KS), dtype=np.int64)
     KS[:, cl.K_CONTROL] = int(kind)
     KS[:, cl.K_ALLOC] = int(akind)
@@ -244,7 +257,7 @@ def run_batch(
     # the lane kernels have no slender-hull terms (F_HULL), actuator dynamics or ocean: such
     # batches take the one compiled closed loop
     hull = bool(np.any(P[:, L.F_HULL] != 0.0))
-    plain = NA is None and ocean is None and not hull
+    plain = NA is None and ocean is None and TEP is None and not hull
     if lanes and plain and lanes_supported(int(kind), int(akind), nz, CP.shape[1], NOISE):
         run_lanes(
             Z0, P, int(kind), CP, dt=float(dt), n_steps=n_steps, sampled=bool(sampled),
@@ -254,7 +267,7 @@ def run_batch(
     else:
         ACP, PCP, AP_, _, SP, NAVP, EP_ = cl.optional_stages(KS, CP, AP, None, NOISE, EP)
         run_rows(
-            KS, Z0, P, CP, ACP, PCP, AP_, UP, np.zeros((1, 3)), None, SP, NAVP, EP_, D, KEYS, float(t0),
+            KS, Z0, P, CP, ACP, PCP, AP_, UP, np.zeros((1, 3)), None, SP, NAVP, EP_, TEP, D, KEYS, float(t0),
             float(dt), n_steps, bool(sampled), stride, float(max_speed), float(max_rate), Z_LOG, TC, TA, F,
             SIG, G, Y, Z_END, NV, threads=None if parallel else 1,
         )
