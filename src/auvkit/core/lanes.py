@@ -53,6 +53,10 @@ def plant_lanes(P, X, T, XD):  # pragma: no cover - compiled
     Xf = X.reshape(X.size)
     Tf = T.reshape(T.size)
     XDf = XD.reshape(XD.size)
+    # four loops over the lanes instead of one: each body is short enough for the processor to
+    # overlap the lanes' dependency chains (one body of ~850 vector instructions ran at about one
+    # instruction per cycle); what one loop hands the next goes through S, bit for bit
+    S = np.empty(15 * LANES)
     for l in range(LANES):
         e0 = Xf[3 * LANES + l]
         e1 = Xf[4 * LANES + l]
@@ -152,6 +156,42 @@ def plant_lanes(P, X, T, XD):  # pragma: no cover - compiled
         f3 = g3 if on else f3
         f4 = g4 if on else f4
         f5 = g5 if on else f5
+        # kinematics: p_n' = R v1 (Fossen eq. 2.40), q' = T(q) omega (eq. 2.85)
+        XDf[0 * LANES + l] = r00 * u + r01 * v + r02 * w
+        XDf[1 * LANES + l] = r10 * u + r11 * v + r12 * w
+        XDf[2 * LANES + l] = r20 * u + r21 * v + r22 * w
+        XDf[3 * LANES + l] = 0.5 * (-e1 * wp - e2 * wq - e3 * wr)
+        XDf[4 * LANES + l] = 0.5 * (e0 * wp - e3 * wq + e2 * wr)
+        XDf[5 * LANES + l] = 0.5 * (e3 * wp + e0 * wq - e1 * wr)
+        XDf[6 * LANES + l] = 0.5 * (-e2 * wp + e1 * wq + e0 * wr)
+        S[0 * LANES + l] = f0
+        S[1 * LANES + l] = f1
+        S[2 * LANES + l] = f2
+        S[3 * LANES + l] = f3
+        S[4 * LANES + l] = f4
+        S[5 * LANES + l] = f5
+        S[6 * LANES + l] = n0
+        S[7 * LANES + l] = n1
+        S[8 * LANES + l] = n2
+        S[9 * LANES + l] = cb0
+        S[10 * LANES + l] = cb1
+        S[11 * LANES + l] = cb2
+        S[12 * LANES + l] = r20
+        S[13 * LANES + l] = r21
+        S[14 * LANES + l] = r22
+    for l in range(LANES):
+        wp = Xf[10 * LANES + l]
+        wq = Xf[11 * LANES + l]
+        wr = Xf[12 * LANES + l]
+        f0 = S[0 * LANES + l]
+        f1 = S[1 * LANES + l]
+        f2 = S[2 * LANES + l]
+        f3 = S[3 * LANES + l]
+        f4 = S[4 * LANES + l]
+        f5 = S[5 * LANES + l]
+        n0 = S[6 * LANES + l]
+        n1 = S[7 * LANES + l]
+        n2 = S[8 * LANES + l]
         # C_A(nu_r) nu_r, kept when F_CA != 0
         o = L.MA
         a0 = (
@@ -215,6 +255,34 @@ def plant_lanes(P, X, T, XD):  # pragma: no cover - compiled
         f3 = g3 if on else f3
         f4 = g4 if on else f4
         f5 = g5 if on else f5
+        S[0 * LANES + l] = f0
+        S[1 * LANES + l] = f1
+        S[2 * LANES + l] = f2
+        S[3 * LANES + l] = f3
+        S[4 * LANES + l] = f4
+        S[5 * LANES + l] = f5
+    for l in range(LANES):
+        wp = Xf[10 * LANES + l]
+        wq = Xf[11 * LANES + l]
+        wr = Xf[12 * LANES + l]
+        vc0 = Pf[L.VC * LANES + l]
+        vc1 = Pf[(L.VC + 1) * LANES + l]
+        vc2 = Pf[(L.VC + 2) * LANES + l]
+        f0 = S[0 * LANES + l]
+        f1 = S[1 * LANES + l]
+        f2 = S[2 * LANES + l]
+        f3 = S[3 * LANES + l]
+        f4 = S[4 * LANES + l]
+        f5 = S[5 * LANES + l]
+        n0 = S[6 * LANES + l]
+        n1 = S[7 * LANES + l]
+        n2 = S[8 * LANES + l]
+        cb0 = S[9 * LANES + l]
+        cb1 = S[10 * LANES + l]
+        cb2 = S[11 * LANES + l]
+        r20 = S[12 * LANES + l]
+        r21 = S[13 * LANES + l]
+        r22 = S[14 * LANES + l]
         # damping on the relative velocity: D_l nu_r + D_q (|nu_r| nu_r)
         q0 = abs(n0) * n0
         q1 = abs(n1) * n1
@@ -372,14 +440,19 @@ def plant_lanes(P, X, T, XD):  # pragma: no cover - compiled
         f3 = g3 if on else f3
         f4 = g4 if on else f4
         f5 = g5 if on else f5
-        # kinematics: p_n' = R v1 (Fossen eq. 2.40), q' = T(q) omega (eq. 2.85)
-        XDf[0 * LANES + l] = r00 * u + r01 * v + r02 * w
-        XDf[1 * LANES + l] = r10 * u + r11 * v + r12 * w
-        XDf[2 * LANES + l] = r20 * u + r21 * v + r22 * w
-        XDf[3 * LANES + l] = 0.5 * (-e1 * wp - e2 * wq - e3 * wr)
-        XDf[4 * LANES + l] = 0.5 * (e0 * wp - e3 * wq + e2 * wr)
-        XDf[5 * LANES + l] = 0.5 * (e3 * wp + e0 * wq - e1 * wr)
-        XDf[6 * LANES + l] = 0.5 * (-e2 * wp + e1 * wq + e0 * wr)
+        S[0 * LANES + l] = f0
+        S[1 * LANES + l] = f1
+        S[2 * LANES + l] = f2
+        S[3 * LANES + l] = f3
+        S[4 * LANES + l] = f4
+        S[5 * LANES + l] = f5
+    for l in range(LANES):
+        f0 = S[0 * LANES + l]
+        f1 = S[1 * LANES + l]
+        f2 = S[2 * LANES + l]
+        f3 = S[3 * LANES + l]
+        f4 = S[4 * LANES + l]
+        f5 = S[5 * LANES + l]
         # nu' = M^-1 f
         o = L.MINV
         XDf[7 * LANES + l] = (
