@@ -192,8 +192,10 @@ def split(jobs: Sequence[Job]) -> dict[str, Any]:
         for job in here:
             _compile_here(job)
         if proc is not None:
-            budget = sum(j.seconds for j in helper)
-            _join(proc, timeout=max(60.0, 4.0 * budget) - (time.perf_counter() - t0))
+            # a generous budget from the helper's start, and never less than 10 s more: when this
+            # side took long, the helper is most likely about to finish
+            budget = max(60.0, 4.0 * sum(j.seconds for j in helper))
+            _join(proc, timeout=max(10.0, budget - (time.perf_counter() - t0)))
     finally:
         if proc is not None and proc.poll() is None:  # interrupted here: no helper left behind
             proc.kill()
@@ -202,7 +204,7 @@ def split(jobs: Sequence[Job]) -> dict[str, Any]:
             "returncode": None if proc is None else proc.returncode}
 
 
-#: the last split of this process (tests and ``bench`` read it)
+#: the last split of this process (what each side compiled and the helper's exit code; tests read it)
 last: dict[str, Any] = {}
 
 
