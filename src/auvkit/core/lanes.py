@@ -598,40 +598,43 @@ def pd_lanes(C, Z, T):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def _axpy_lanes(X, c, K, Y):  # pragma: no cover - compiled
-    """Y = X + c K on the 13 state rows (the RK4 stage input, as ``z[j] + c * k[j]``)."""
+def _stage_lanes(X, c, K, XT, A, w, first):  # pragma: no cover - compiled
+    """After a stage's slopes ``K``: A = K (``first``) or A + w K, and XT = X + c K.
+
+    ``A`` builds ``k0 + 2 k1 + 2 k2 + k3`` left to right; ``XT`` is the next stage's input
+    ``z[j] + c * k[j]``. One pass over the 13 state rows as one flat range (a loop per row
+    would pay the compiler's runtime alias check 13 times per call).
+    """
     Xf = X.reshape(X.size)
     Kf = K.reshape(K.size)
-    Yf = Y.reshape(Y.size)
-    for j in range(L.N_STATE):
-        for l in range(LANES):
-            Yf[j * LANES + l] = Xf[j * LANES + l] + c * Kf[j * LANES + l]
-
-
-@njit(cache=True, nogil=True, error_model="numpy")
-def _acc_lanes(A, w, K, first):  # pragma: no cover - compiled
-    """A = K (``first``) or A + w K: builds ``k0 + 2 k1 + 2 k2 + k3`` left to right."""
+    XTf = XT.reshape(XT.size)
     Af = A.reshape(A.size)
-    Kf = K.reshape(K.size)
     if first:
-        for j in range(L.N_STATE):
-            for l in range(LANES):
-                Af[j * LANES + l] = Kf[j * LANES + l]
+        for i in range(L.N_STATE * LANES):
+            k = Kf[i]
+            Af[i] = k
+            XTf[i] = Xf[i] + c * k
     else:
-        for j in range(L.N_STATE):
-            for l in range(LANES):
-                Af[j * LANES + l] = Af[j * LANES + l] + w * Kf[j * LANES + l]
+        for i in range(L.N_STATE * LANES):
+            k = Kf[i]
+            Af[i] = Af[i] + w * k
+            XTf[i] = Xf[i] + c * k
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def _finish_lanes(X, h6, A, XN):  # pragma: no cover - compiled
-    """XN = X + h6 A with the quaternion renormalised (:func:`auvkit.core.kinematics.quat_normalize`)."""
+def _finish_lanes(X, h6, A, K, XN):  # pragma: no cover - compiled
+    """XN = X + h6 (A + K) with the quaternion renormalised (:func:`auvkit.core.kinematics.quat_normalize`).
+
+    ``A + 1.0 K`` completes ``k0 + 2 k1 + 2 k2 + k3`` as the scalar step does.
+    """
     Xf = X.reshape(X.size)
     Af = A.reshape(A.size)
+    Kf = K.reshape(K.size)
     XNf = XN.reshape(XN.size)
-    for j in range(L.N_STATE):
-        for l in range(LANES):
-            XNf[j * LANES + l] = Xf[j * LANES + l] + h6 * Af[j * LANES + l]
+    for i in range(L.N_STATE * LANES):
+        a = Af[i] + 1.0 * Kf[i]
+        Af[i] = a
+        XNf[i] = Xf[i] + h6 * a
     for l in range(LANES):
         n = math.sqrt(
             XNf[3 * LANES + l] * XNf[3 * LANES + l]
@@ -656,11 +659,7 @@ def rk4_lanes(kind, dt, sampled, P, C, X, XN, TC, XT, T, K, A):  # pragma: no co
     """
     half = 0.5 * dt
     for s in range(4):
-        if s == 0:
-            xin = X
-        else:
-            _axpy_lanes(X, dt if s == 3 else half, K, XT)
-            xin = XT
+        xin = X if s == 0 else XT
         if kind == ck.PD:
             if s == 0:
                 pd_lanes(C, xin, TC)
@@ -673,12 +672,15 @@ def rk4_lanes(kind, dt, sampled, P, C, X, XN, TC, XT, T, K, A):  # pragma: no co
         else:
             tin = C  # CONSTANT: tau = cp[0:6]
             if s == 0:
-                for j in range(6):
-                    for l in range(LANES):
-                        TC[j, l] = C[j, l]
+                Cf = C.reshape(C.size)
+                TCf = TC.reshape(TC.size)
+                for i in range(6 * LANES):
+                    TCf[i] = Cf[i]
         plant_lanes(P, xin, tin, K)
-        _acc_lanes(A, 1.0 if s == 3 else 2.0, K, s == 0)
-    _finish_lanes(X, dt / 6.0, A, XN)
+        if s < 3:
+            # the slopes into the sum, and the next stage's input X + (dt/2 or dt) K
+            _stage_lanes(X, dt if s == 2 else half, K, XT, A, 2.0, s == 0)
+    _finish_lanes(X, dt / 6.0, A, K, XN)
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -769,9 +771,10 @@ def run_block(
                     XN[j, l] = X0[j, l]
         if n_alive == 0:
             break
-        for j in range(L.N_STATE):
-            for l in range(LANES):
-                X[j, l] = XN[j, l]
+        Xf = X.reshape(X.size)
+        XNf = XN.reshape(XN.size)
+        for k in range(L.N_STATE * LANES):
+            Xf[k] = XNf[k]
 
 
 @deep_compile
