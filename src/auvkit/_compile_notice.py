@@ -46,7 +46,9 @@ GROUPS: dict[str, tuple[str, float]] = {
     "auvkit.guidance": ("the guidance kernels", 3.0),
     "auvkit.core.trajectory_kernels": ("the trajectory kernels", 3.0),
 }
-_DEFAULT = ("auvkit's compiled kernels", 5.0)
+#: any other module: its own group, named after it (one module's measured time is never said for
+#: another's kernels)
+_DEFAULT_SECONDS = 5.0
 
 #: (group, seconds) of every outermost auvkit compilation in this process, in order
 log: list[tuple[str, float]] = []
@@ -87,16 +89,19 @@ def record(what: str, seconds: float) -> None:
 
 
 def _save() -> None:
-    """At exit: this process's compile times per group into :data:`TIMES_FILE` (best effort).
+    """At exit: each group's first compilation in this process into :data:`TIMES_FILE` (best effort).
 
-    Not in a compile helper (:mod:`auvkit._parallel_compile`): its parent times the whole.
+    The first one is the compilation the notice spoke for; a process that compiles a group again
+    for other argument types (a test session, the warm-up) would otherwise make the next user's
+    notice say the sum. Not in a compile helper (:mod:`auvkit._parallel_compile`): its parent
+    times the whole.
     """
     if not log or os.environ.get("AUVKIT_COMPILE_HELPER"):
         return
-    totals: dict[str, float] = {}
+    first: dict[str, float] = {}
     for what, seconds in log:
-        totals[what] = totals.get(what, 0.0) + seconds
-    _write({k: v for k, v in totals.items() if v >= 0.01})
+        first.setdefault(what, seconds)
+    _write({k: v for k, v in first.items() if v >= 0.01})
 
 
 def _write(new: dict[str, float]) -> None:
@@ -134,7 +139,7 @@ def _group(module: str) -> tuple[str, float]:
     for prefix in GROUPS:
         if (module == prefix or module.startswith(prefix + ".")) and len(prefix) > len(best):
             best = prefix
-    return GROUPS[best] if best else _DEFAULT
+    return GROUPS[best] if best else (f"the kernels of {module or 'auvkit'}", _DEFAULT_SECONDS)
 
 
 def _module_of(event: Any) -> str:

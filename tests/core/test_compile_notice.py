@@ -80,3 +80,25 @@ def test_record_keeps_a_measured_time_beside_the_cache(tmp_path, monkeypatch):
     path.write_text("not json")  # a damaged file is ignored, not an error
     monkeypatch.setattr(cn, "_measured", None)
     assert cn.measured() == {}
+
+
+def test_the_time_kept_is_the_first_compilation_of_a_group_and_other_modules_are_their_own(tmp_path, monkeypatch):
+    import json
+
+    from auvkit import _compile_notice as cn
+
+    path = tmp_path / cn.TIMES_FILE
+    monkeypatch.setattr(cn, "_times_path", lambda: path)
+    monkeypatch.setattr(cn, "_measured", None)
+    monkeypatch.delenv("AUVKIT_COMPILE_HELPER", raising=False)
+    # a test session compiles the closed loop three times over: the next user's notice must say
+    # what one compilation took (2 s), not the session's sum (9 s)
+    monkeypatch.setattr(cn, "log", [("the closed-loop kernels", 2.0), ("the closed-loop kernels", 4.0),
+                                    ("the closed-loop kernels", 3.0)])
+    cn._save()
+    assert json.loads(path.read_text()) == {"the closed-loop kernels": 2.0}
+    # modules outside the named groups are named groups of their own
+    lanes = cn._group("auvkit.core.lanes")
+    flops = cn._group("auvkit.bench.flops")
+    assert lanes[0] == "the kernels of auvkit.core.lanes" and flops[0] != lanes[0]
+    assert cn._group("auvkit.core.closed_loop")[0] == "the closed-loop kernels"

@@ -181,3 +181,33 @@ def test_flop_counter_counts_arithmetic_and_the_rk4_step(bandara):
     # adds four controller evaluations; the count does not depend on the values
     assert 1500 < plant < closed < plant + 4 * 200
     assert count_rk4_flops(CONSTANT, 2 * p, np.ones(6), 2 * x) == plant
+
+
+def test_no_fma_peak_measures_separate_vector_multiplies_and_adds():
+    """The ceiling the batch is judged against is made of the batch's kind of instructions."""
+    import re
+
+    from numba import njit
+
+    from auvkit.bench import flops
+
+    # the same source compiled the same way, uncached, so that its assembly can be read
+    fresh = njit(parallel=True, error_model="numpy")(flops._mul_add_chains.py_func)
+    X = np.ones((2, flops._CHAINS, flops.LANES))
+    fresh(X, 3, 0.5, 1.0)
+    ref = np.ones(flops.LANES)
+    for _ in range(3 * flops._ROUNDS):
+        ref = ref * 0.5 + 1.0
+    assert np.array_equal(X, np.broadcast_to(ref, X.shape))  # the chains do what they say
+    asm = "\n".join(fresh.inspect_asm().values())
+    assert re.search(r"\bv?mulpd\b", asm) and re.search(r"\bv?addpd\b", asm)  # packed, across lanes
+    assert not re.search(r"fmadd|fmsub", asm)  # no contraction to fused multiply-adds
+    # control: the same source allowed to contract (fastmath "contract") is caught on an FMA CPU
+    import llvmlite.binding as llvm
+
+    if "+fma" in llvm.get_host_cpu_features().flatten():
+        fused = njit(parallel=True, error_model="numpy", fastmath={"contract"})(flops._mul_add_chains.py_func)
+        fused(X, 1, 0.5, 1.0)
+        assert re.search(r"fmadd|fmsub", "\n".join(fused.inspect_asm().values()))
+    g = flops.nofma_peak_gflops(passes=200, repeat=1)
+    assert np.isfinite(g) and g > 0.1

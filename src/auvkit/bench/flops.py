@@ -9,9 +9,13 @@ switched-off flag). The count is of the executed code, so it follows the kernels
 change.
 
 :func:`peak_gflops` measures the practical peak as a float64 matrix product (numpy's BLAS),
-2 n^3 flops per product. BLAS uses fused multiply-adds (2 flops per instruction); the batch
-kernels are compiled without ``fastmath``, so they do not, and half the BLAS figure is the
-ceiling for their kind of arithmetic.
+2 n^3 flops per product, with fused multiply-adds. The batch kernels are compiled without
+``fastmath``: a separate multiply and add for every product term. Whether that halves the
+ceiling depends on the processor (on Intel cores the multiplies, adds and FMAs share two ports:
+half; AMD Zen has two multiply/FMA pipes and two add pipes: a balanced mix of multiplies and adds
+reaches the FMA peak), so :func:`nofma_peak_gflops` measures it: the same lane loops as the batch
+(``LANES`` wide, separate multiply and add, compiled by numba on this machine) with independent
+chains and nothing else.
 """
 
 from __future__ import annotations
@@ -23,8 +27,11 @@ import types
 from collections.abc import Iterator
 
 import numpy as np
+from numba import njit, prange
 
-__all__ = ["Counted", "count_rk4_flops", "peak_gflops"]
+from auvkit.core.lanes import LANES
+
+__all__ = ["Counted", "count_rk4_flops", "nofma_peak_gflops", "peak_gflops"]
 
 
 class _Tally:
@@ -182,3 +189,69 @@ def peak_gflops(n: int = 2048, repeat: int = 3) -> float:
         a @ b
         best = min(best, time.perf_counter() - t0)
     return 2.0 * n**3 / best / 1e9
+
+
+#: independent multiply-add chains per lane in :func:`_mul_add_chains` (enough to hide the latency)
+_CHAINS = 8
+_ROUNDS = 8
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
+def _mul_add_chains(X, n, m, c):  # pragma: no cover - compiled
+    """``n`` times, per lane: 8 chains x 8 rounds of ``a = a * m + c`` on ``X`` (blocks, 8, LANES).
+
+    2 x 8 x 8 flops per lane per pass as separate multiplies and adds (no ``fastmath``: no
+    contraction to FMA), in the batch kernels' form (flat rows of ``LANES``, the lane loop
+    innermost); the blocks are spread over the cores.
+    """
+    for b in prange(X.shape[0]):
+        Xb = X[b]
+        Xf = Xb.reshape(Xb.size)
+        for _ in range(n):
+            for l in range(LANES):
+                a0 = Xf[l]
+                a1 = Xf[LANES + l]
+                a2 = Xf[2 * LANES + l]
+                a3 = Xf[3 * LANES + l]
+                a4 = Xf[4 * LANES + l]
+                a5 = Xf[5 * LANES + l]
+                a6 = Xf[6 * LANES + l]
+                a7 = Xf[7 * LANES + l]
+                for _r in range(_ROUNDS):
+                    a0 = a0 * m + c
+                    a1 = a1 * m + c
+                    a2 = a2 * m + c
+                    a3 = a3 * m + c
+                    a4 = a4 * m + c
+                    a5 = a5 * m + c
+                    a6 = a6 * m + c
+                    a7 = a7 * m + c
+                Xf[l] = a0
+                Xf[LANES + l] = a1
+                Xf[2 * LANES + l] = a2
+                Xf[3 * LANES + l] = a3
+                Xf[4 * LANES + l] = a4
+                Xf[5 * LANES + l] = a5
+                Xf[6 * LANES + l] = a6
+                Xf[7 * LANES + l] = a7
+
+
+def nofma_peak_gflops(passes: int = 20000, repeat: int = 3) -> float:
+    """Best-of-``repeat`` GFLOP/s of :func:`_mul_add_chains` on all of numba's threads.
+
+    The ceiling of compiled code made of separate multiplies and adds, like the batch kernels,
+    on this machine; the values stay near 0.1 (a contraction, no overflow or subnormals).
+    """
+    import numba
+
+    blocks = 4 * int(numba.get_num_threads())
+    X = np.ones((blocks, _CHAINS, LANES))
+    _mul_add_chains(X, 1, 0.999999, 1e-7)
+    best = math.inf
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        _mul_add_chains(X, passes, 0.999999, 1e-7)
+        best = min(best, time.perf_counter() - t0)
+    if not np.all(np.isfinite(X)):
+        raise RuntimeError("the multiply-add chains left the finite range")
+    return 2.0 * _CHAINS * _ROUNDS * LANES * blocks * passes / best / 1e9

@@ -58,7 +58,7 @@ def throughput() -> list[Figure]:
     """Batch steps/s and the fraction of the CPU's peak; env-steps/s single and vectorised."""
     import numba
 
-    from auvkit.bench.flops import count_rk4_flops, peak_gflops
+    from auvkit.bench.flops import count_rk4_flops, nofma_peak_gflops, peak_gflops
     from auvkit.control import PoseHoldPD
     from auvkit.core.actuator_kernels import IDEAL
     from auvkit.core.control_kernels import CONSTANT
@@ -76,7 +76,18 @@ def throughput() -> list[Figure]:
             f"float64 peak, BLAS matrix product, {cores} cores",
             peak,
             "GFLOP/s",
-            note="numpy a @ b, n = 2048, 2 n^3 flops; with FMA (the batch compiles without: ceiling ~1/2)",
+            note="numpy a @ b, n = 2048, 2 n^3 flops, with fused multiply-adds",
+        )
+    )
+    peak_nofma = nofma_peak_gflops()
+    figs.append(
+        Figure(
+            "throughput",
+            f"float64 peak, compiled multiply + add (no FMA), {cores} cores",
+            peak_nofma,
+            "GFLOP/s",
+            note="the batch's kind of arithmetic: lane loops of separate multiplies and adds, "
+            "independent chains (auvkit.bench.flops.nofma_peak_gflops)",
         )
     )
     v = load_vehicle("bandara")
@@ -143,7 +154,7 @@ def throughput() -> list[Figure]:
             for threads in (1, None):
                 rate = batch(kind, cp, lanes, threads)
                 nth = threads or cores
-                frac = rate * flops[what] / (peak * 1e9)
+                gflops = rate * flops[what] / 1e9
                 figs.append(
                     Figure(
                         "throughput",
@@ -151,7 +162,8 @@ def throughput() -> list[Figure]:
                         rate,
                         "steps/s",
                         goal if (lanes and threads is None) else "",
-                        note=f"{rate * flops[what] / 1e9:.1f} GFLOP/s = {100 * frac:.1f} % of the BLAS peak"
+                        note=f"{gflops:.1f} GFLOP/s = {100 * gflops / peak:.1f} % of the BLAS peak, "
+                        f"{100 * gflops / peak_nofma:.1f} % of the no-FMA peak"
                         + (f" (x {nth}/{cores} cores)" if nth != cores else ""),
                     )
                 )
