@@ -236,7 +236,7 @@ def _mul_add_chains(X, n, m, c):  # pragma: no cover - compiled
                 Xf[7 * LANES + l] = a7
 
 
-def nofma_peak_gflops(passes: int = 20000, repeat: int = 3) -> float:
+def nofma_peak_gflops(passes: int = 200000, repeat: int = 5) -> float:
     """Best-of-``repeat`` GFLOP/s of :func:`_mul_add_chains` on all of numba's threads.
 
     The ceiling of compiled code made of separate multiplies and adds, like the batch kernels,
