@@ -82,7 +82,7 @@ def test_record_keeps_a_measured_time_beside_the_cache(tmp_path, monkeypatch):
     assert cn.measured() == {}
 
 
-def test_the_time_kept_is_the_first_compilation_of_a_group_and_other_modules_are_their_own(tmp_path, monkeypatch):
+def test_the_time_kept_is_a_groups_first_compilation_and_other_modules_are_their_own(tmp_path, monkeypatch):
     import json
 
     from auvkit import _compile_notice as cn
