@@ -207,3 +207,22 @@ def test_pd_baseline_tracks_and_a_zero_policy_does_not():
         _, _, _, _, info = env.step(np.zeros((16, 6), dtype=np.float32))
         err_zero.append(np.minimum(info["position_error"], 10.0))
     assert np.mean(err_pd) < 0.2 < np.mean(err_zero)
+
+
+def test_episodes_drawn_ahead_and_a_seeded_reset_starts_the_stream_again():
+    env = TrackCircleVectorEnv(8)
+    env.reset(seed=0)
+    first = env.plant_params()
+    x_first = env.states()
+    env._reset_envs(np.arange(3))  # three autoresets: the next episodes of the pool
+    later = env.plant_params()
+    assert not np.array_equal(later[:3], first[:3])  # new vehicles, not the same ones again
+    assert np.array_equal(later[3:], first[3:])  # the others untouched
+    u = env.study.uncertainty
+    f = later[:3, 72:108].reshape(-1, 6, 6).diagonal(axis1=1, axis2=2) / env.vehicle.added_mass.diagonal()
+    assert f.min() >= 1 + u.added_mass.low - 1e-12 and f.max() <= 1 + u.added_mass.high + 1e-12
+    # a seeded reset drops what was drawn ahead: the same seed gives the same episodes again
+    env.reset(seed=0)
+    assert np.array_equal(env.plant_params(), first) and np.array_equal(env.states(), x_first)
+    env.reset(seed=1)
+    assert not np.array_equal(env.plant_params(), first)

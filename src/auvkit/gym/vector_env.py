@@ -48,6 +48,11 @@ __all__ = ["TrackCircleVectorEnv", "pd_baseline"]
 
 _MODES = {"next_step": AutoresetMode.NEXT_STEP, "same_step": AutoresetMode.SAME_STEP}
 
+#: episodes drawn at once for the autoresets: the draw is ~40 small numpy calls whatever the
+#: number of episodes (~0.3 ms), and a step resets a few environments, so drawing them one
+#: step at a time cost a third of a step at N = 1,024
+_POOL = 256
+
 
 def _mode(m: str | AutoresetMode) -> AutoresetMode:
     if isinstance(m, AutoresetMode):
@@ -196,6 +201,10 @@ class TrackCircleVectorEnv(gymnasium.vector.VectorEnv):  # type: ignore[misc]
         self._steps = np.zeros(n, dtype=np.int64)
         self._active = np.ones(n, dtype=np.bool_)
         self._pending = np.zeros(n, dtype=np.bool_)  # NEXT_STEP: reset at the next step
+        # episodes drawn ahead (plant vectors, start states) and the next one to hand out
+        self._pool_P = np.empty((0, L.N_PARAMS))
+        self._pool_X = np.empty((0, L.N_STATE))
+        self._pool_i = 0
         self._obs = np.zeros((n, N_OBS), dtype=np.float32)
         self._epos = np.zeros(n)
         self._tau = np.zeros((nb * lanes.LANES, 6))
@@ -203,12 +212,33 @@ class TrackCircleVectorEnv(gymnasium.vector.VectorEnv):  # type: ignore[misc]
 
     # ---- sampling ---------------------------------------------------------------------
     def _reset_envs(self, idx: np.ndarray) -> None:
-        """Draw a new episode (vehicle, current, start) for the environments ``idx``."""
-        from auvkit.studies.montecarlo import _draw
+        """Give the environments ``idx`` new episodes (vehicle, current, start), in order.
 
+        Episodes come from a pool drawn ahead from ``np_random``, at least :data:`_POOL` at a
+        time (:meth:`_draw_episodes`); a seeded :meth:`reset` empties the pool first, so a seed
+        fixes every episode that follows.
+        """
         m = idx.shape[0]
         if m == 0:
             return
+        have = self._pool_P.shape[0] - self._pool_i
+        if have < m:
+            P, X = self._draw_episodes(max(m - have, _POOL))
+            self._pool_P = np.concatenate([self._pool_P[self._pool_i :], P])
+            self._pool_X = np.concatenate([self._pool_X[self._pool_i :], X])
+            self._pool_i = 0
+        take = slice(self._pool_i, self._pool_i + m)
+        self._pool_i += m
+        b, lane = np.divmod(idx, lanes.LANES)
+        self._PB[b, :, lane] = self._pool_P[take]
+        self._XB[b, :, lane] = self._pool_X[take]
+        self._CB[b, :, lane] = 0.0
+        self._steps[idx] = 0
+
+    def _draw_episodes(self, m: int) -> tuple[np.ndarray, np.ndarray]:
+        """``m`` episodes from the study's distributions: (m, N_PARAMS) plants, (m, 13) starts."""
+        from auvkit.studies.montecarlo import _draw
+
         rng = self.np_random
         u = self.study.uncertainty
         n_dof = 6 if u.per_dof else 1
@@ -226,13 +256,7 @@ class TrackCircleVectorEnv(gymnasium.vector.VectorEnv):  # type: ignore[misc]
                 f"study {self.study.study.name}: the uncertainty drew a non-physical factor or speed"
             )
         current = np.stack([speed * np.cos(direction), speed * np.sin(direction), np.zeros(m)], axis=1)
-        P = self._plants(am, dp, ms, current)
-        X = self._starts(pos_off, att_off)
-        b, lane = np.divmod(idx, lanes.LANES)
-        self._PB[b, :, lane] = P
-        self._XB[b, :, lane] = X
-        self._CB[b, :, lane] = 0.0
-        self._steps[idx] = 0
+        return self._plants(am, dp, ms, current), self._starts(pos_off, att_off)
 
     def _starts(self, pos_off: np.ndarray, att_off: np.ndarray) -> np.ndarray:
         """(m, 13) start states: the reference's start offset by ``pos_off`` (m) and ``att_off`` (deg).
@@ -316,6 +340,10 @@ class TrackCircleVectorEnv(gymnasium.vector.VectorEnv):  # type: ignore[misc]
     ) -> tuple[np.ndarray, dict[str, Any]]:
         """Start new episodes (all, or those of ``options["reset_mask"]``); returns (obs, infos)."""
         super().reset(seed=seed)
+        if seed is not None:  # a new stream: the episodes drawn from the old one are dropped
+            self._pool_P = self._pool_P[:0]
+            self._pool_X = self._pool_X[:0]
+            self._pool_i = 0
         mask = None if options is None else options.get("reset_mask")
         if mask is None:
             idx = np.arange(self.num_envs)
