@@ -251,18 +251,20 @@ def _env_figures() -> list[Figure]:
     env.reset(seed=0)
     a = np.zeros(6, dtype=np.float32)
     n = 300
-    t0 = time.perf_counter()
-    for _ in range(n):
-        _, _, te, tr, _ = env.step(a)
-        if te or tr:
-            env.reset()
+
+    def single(env=env, a=a, n=n) -> None:  # type: ignore[no-untyped-def]
+        for _ in range(n):
+            _, _, te, tr, _ = env.step(a)
+            if te or tr:
+                env.reset()
+
     figs.append(
         Figure(
             "throughput",
             "env-steps/s, single TrackCircleEnv",
-            n / (time.perf_counter() - t0),
+            n / _best(single),
             "env-steps/s",
-            note="control_dt 0.1 s = 5 RK4 steps",
+            note="control_dt 0.1 s = 5 RK4 steps; best of 3 x 300 steps",
         )
     )
     for n_envs in (1024, 4096):
@@ -270,12 +272,13 @@ def _env_figures() -> list[Figure]:
         obs, _ = venv.reset(seed=0)
         rng = np.random.default_rng(0)
         acts = rng.uniform(-0.3, 0.3, (8, n_envs, 6)).astype(np.float32)
-        venv.step(acts[0])
         k = 60
-        t0 = time.perf_counter()
-        for i in range(k):
-            venv.step(acts[i % 8])
-        rate = k * n_envs / (time.perf_counter() - t0)
+
+        def steps(venv=venv, acts=acts, k=k) -> None:  # type: ignore[no-untyped-def]
+            for i in range(k):
+                venv.step(acts[i % 8])
+
+        rate = k * n_envs / _best(steps)  # best of 3 runs of 60 steps, as the batch figures
         figs.append(
             Figure(
                 "throughput",
@@ -283,7 +286,7 @@ def _env_figures() -> list[Figure]:
                 rate,
                 "env-steps/s",
                 ">= 1e6" if n_envs == 1024 else "",
-                note="random actions, autoreset, 5 RK4 steps per env-step",
+                note="random actions, autoreset, 5 RK4 steps per env-step; best of 3 x 60 steps",
             )
         )
     return figs
