@@ -632,9 +632,7 @@ def _finish_lanes(X, h6, A, K, XN):  # pragma: no cover - compiled
     Kf = K.reshape(K.size)
     XNf = XN.reshape(XN.size)
     for i in range(L.N_STATE * LANES):
-        a = Af[i] + 1.0 * Kf[i]
-        Af[i] = a
-        XNf[i] = Xf[i] + h6 * a
+        XNf[i] = Xf[i] + h6 * (Af[i] + 1.0 * Kf[i])
     for l in range(LANES):
         n = math.sqrt(
             XNf[3 * LANES + l] * XNf[3 * LANES + l]
