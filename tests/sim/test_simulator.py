@@ -285,3 +285,22 @@ def test_callable_environment_equals_constant_environment(bandara):
     # and the disturbance does act: without it the trajectory differs
     c = simulate(bandara, _pd(bandara), t_final=3.0, dt=0.01, x0=X0, current=vc, engine="compiled")
     assert np.max(np.abs(c.x - a.x)) > 1e-3
+
+
+def test_storage_check_names_a_run_too_big_for_memory_and_skips_small_ones(monkeypatch):
+    from auvkit.sim import simulator
+
+    with pytest.raises(ConfigError, match="would need .* of storage"):
+        simulator.check_storage(1e13, 26, "t_final - t0 = 1e11 s at dt = 0.01 s")
+    with pytest.raises(ConfigError, match="not a finite number"):
+        simulator.check_storage(float("inf"), 26)
+
+    def no_read() -> int:
+        raise AssertionError("a small run read /proc/meminfo")
+
+    monkeypatch.setattr(simulator, "available_memory", no_read)
+    assert simulator.check_storage(4000.0, 26) == 4000  # 0.8 MB: not worth a look at /proc
+    # control: above the threshold the memory is read and a run larger than it is refused
+    monkeypatch.setattr(simulator, "available_memory", lambda: 50 * 2**20)
+    with pytest.raises(ConfigError, match="more than the 50 MiB"):
+        simulator.check_storage(100 * 2**20 / (8 * 26), 26)

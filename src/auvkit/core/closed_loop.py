@@ -463,19 +463,30 @@ def optional_stages(ks, cp, ap, gp, sp, ep):
     vector).
     """
     ks = np.asarray(ks)
-    col = (lambda k: ks[:, k]) if ks.ndim == 2 else (lambda k: ks[k : k + 1])
-    kss = col(K_SENSOR)
-    adaptive = col(K_CONTROL) == ck.ADAPTIVE
+    if ks.ndim == 1:  # one run (every step of a gym environment): plain ints, no array reductions
+        k = ks.tolist()
+        adaptive = k[K_CONTROL] == ck.ADAPTIVE
+        return (
+            cp if adaptive else None,
+            None if adaptive else cp,
+            ap if k[K_ALLOC] != IDEAL else None,
+            gp if k[K_GUIDANCE] != gk.G_NONE else None,
+            sp if k[K_SENSOR] == sk.NOISY else None,
+            sp if k[K_SENSOR] in (sk.NAV, sk.NAV_TRUTH) else None,
+            ep if k[K_OCEAN] != ok.CONSTANT else None,
+        )
+    kss = ks[:, K_SENSOR]
+    adaptive = ks[:, K_CONTROL] == ck.ADAPTIVE
     if np.any(adaptive) and not np.all(adaptive):
         raise ValueError("a batch cannot mix the adaptive controller with other controllers")
     return (
         cp if np.all(adaptive) else None,
         None if np.all(adaptive) else cp,
-        ap if np.any(col(K_ALLOC) != IDEAL) else None,
-        gp if np.any(col(K_GUIDANCE) != gk.G_NONE) else None,
+        ap if np.any(ks[:, K_ALLOC] != IDEAL) else None,
+        gp if np.any(ks[:, K_GUIDANCE] != gk.G_NONE) else None,
         sp if np.any(kss == sk.NOISY) else None,
         sp if np.any((kss == sk.NAV) | (kss == sk.NAV_TRUTH)) else None,
-        ep if np.any(col(K_OCEAN) != ok.CONSTANT) else None,
+        ep if np.any(ks[:, K_OCEAN] != ok.CONSTANT) else None,
     )
 
 

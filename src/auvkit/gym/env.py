@@ -179,8 +179,9 @@ class TrackCircleEnv(gymnasium.Env):  # type: ignore[misc]
         obs = np.concatenate([e, qe[1:], x[7:13], r.body_velocity]).astype(np.float32)
         return np.clip(obs, -self._obs_high, self._obs_high)  # a terminating step may leave the box
 
-    def _errors(self) -> tuple[float, float]:
-        obs = self._obs()
+    @staticmethod
+    def _errors(obs: np.ndarray) -> tuple[float, float]:
+        """|position error| (m) and |attitude error vector| of an observation."""
         return float(np.linalg.norm(obs[0:3])), float(np.linalg.norm(obs[3:6]))
 
     # ---- the gymnasium API ----------------------------------------------------------
@@ -228,7 +229,8 @@ class TrackCircleEnv(gymnasium.Env):  # type: ignore[misc]
             self._x = logs.end.z
             self._t = self._k * self.control_dt
             self._state.t = self._t
-        e_pos, e_att = self._errors() if not diverged else (math.inf, math.inf)
+        obs = self._obs()  # once per step: the errors are read from the observation returned
+        e_pos, e_att = self._errors(obs) if not diverged else (math.inf, math.inf)
         failed = diverged or e_pos > self.max_error
         a_c = np.clip(a, -1.0, 1.0)
         if failed:
@@ -243,4 +245,4 @@ class TrackCircleEnv(gymnasium.Env):  # type: ignore[misc]
             "wrench": tau,
             "diverged": diverged,
         }
-        return self._obs(), float(reward), bool(failed), bool(truncated), info
+        return obs, float(reward), bool(failed), bool(truncated), info

@@ -58,6 +58,11 @@ def _format_bytes(n: float) -> str:
     return f"{n:.3g} EiB"  # pragma: no cover
 
 
+#: storage below which :func:`check_storage` does not read the memory available (reading
+#: /proc/meminfo cost 55 us, a third of a short run's fixed cost)
+_UNCHECKED_BYTES = 64 * 2**20
+
+
 def available_memory() -> int:
     """Bytes of memory a run may use: MemAvailable (Linux), else the physical memory."""
     try:
@@ -98,6 +103,8 @@ def check_storage(steps: float, floats_per_step: int, what: str = "the run") -> 
     if not math.isfinite(steps) or steps < 0:
         raise ConfigError(f"{what}: the number of steps ({steps}) is not a finite number")
     need = 8.0 * floats_per_step * (steps + 1.0)
+    if need <= _UNCHECKED_BYTES:  # no machine that runs auvkit lacks this much: skip /proc
+        return int(round(steps))
     have = available_memory()
     if need > have:
         raise ConfigError(
