@@ -82,3 +82,31 @@ def test_a_plain_run_compiles_no_unused_stage(tmp_path, bandara):
     res_py = simulate(bandara, ConstantWrench([1.0, 0, 0, 0, 0, 0]), t_final=0.03, dt=0.01,
                       x0=make_state([0.0, 0.0, 0.0], [0.0, 0.0, 0.3]), engine="python")
     assert abs(res_py.x[-1] - out["x_end"]).max() < 1e-12
+
+
+def test_one_runs_stage_choice_is_the_batch_rule_for_one_row():
+    """optional_stages decides one run on plain ints; a batch of that one row must agree."""
+    import itertools
+
+    import numpy as np
+
+    from auvkit.core import closed_loop as cl
+    from auvkit.core import control_kernels as ck
+    from auvkit.core import guidance_kernels as gk
+    from auvkit.core import ocean_kernels as ok
+    from auvkit.core import sensor_kernels as sk
+    from auvkit.core.actuator_kernels import ALLOC_CONSTRAINED, IDEAL, SURFACES
+
+    arrays = [np.zeros(k + 1) for k in range(5)]  # cp, ap, gp, sp, ep: told apart by identity
+    seen = set()
+    for ctrl, alloc, guid, sens, ocean in itertools.product(
+        (ck.CONSTANT, ck.PD, ck.ADAPTIVE), (IDEAL, ALLOC_CONSTRAINED, SURFACES), (gk.G_NONE, gk.G_LOS),
+        (sk.TRUE, sk.NOISY, sk.NAV, sk.NAV_TRUTH), (ok.CONSTANT, ok.FIELD),
+    ):
+        ks = np.zeros(cl.N_KS, dtype=np.int64)
+        ks[[cl.K_CONTROL, cl.K_ALLOC, cl.K_GUIDANCE, cl.K_SENSOR, cl.K_OCEAN]] = ctrl, alloc, guid, sens, ocean
+        one = cl.optional_stages(ks, *arrays)
+        batch = cl.optional_stages(ks[None], *arrays)
+        assert [id(a) for a in one] == [id(a) for a in batch], ks
+        seen.add(tuple(a is None for a in one))
+    assert len(seen) > 20  # every stage switched on and off somewhere (not all None, say)
