@@ -104,7 +104,8 @@ def test_one_runs_stage_choice_is_the_batch_rule_for_one_row():
         (sk.TRUE, sk.NOISY, sk.NAV, sk.NAV_TRUTH), (ok.CONSTANT, ok.FIELD),
     ):
         ks = np.zeros(cl.N_KS, dtype=np.int64)
-        ks[[cl.K_CONTROL, cl.K_ALLOC, cl.K_GUIDANCE, cl.K_SENSOR, cl.K_OCEAN]] = ctrl, alloc, guid, sens, ocean
+        slots = [cl.K_CONTROL, cl.K_ALLOC, cl.K_GUIDANCE, cl.K_SENSOR, cl.K_OCEAN]
+        ks[slots] = ctrl, alloc, guid, sens, ocean
         one = cl.optional_stages(ks, *arrays)
         batch = cl.optional_stages(ks[None], *arrays)
         assert [id(a) for a in one] == [id(a) for a in batch], ks
